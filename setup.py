@@ -1,0 +1,32 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'squeal_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', sorted(glob('config/*.yaml'))),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='squeal_ros maintainers',
+    maintainer_email='maintainers@squeal-ros.org',
+    description='Live closed-loop simulation of railway wheel curve squeal for ROS 2',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'squeal = squeal_ros.cli:main',
+            'wheel = squeal_ros.nodes.wheel:main',
+            'spectrum = squeal_ros.nodes.spectrum:main',
+            'controller = squeal_ros.nodes.controller:main',
+            'demo = squeal_ros.nodes.demo:main',
+        ],
+    },
+)

@@ -1,0 +1,179 @@
+"""The friction-driven disc as one validated object: modal set + friction law + Δt.
+
+:func:`build_model` turns a flat parameter dict (see :mod:`squeal_ros.params`) into
+a :class:`Model`, doing every cross-parameter check, so that the CLI and the
+nodes refuse the same inputs with the same one-line reasons.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import disc as disc_mod
+from .friction import FrictionLaw, law_from_params
+from .params import ParameterError, defaults, validate
+
+
+@dataclass(frozen=True)
+class ModalSet:
+    """The modes entering the Green's function (eq 2.1a).
+
+    Attributes
+    ----------
+    m, n : mode numbers (nodal diameters, nodal circles), int arrays of length N.
+    frequency_hz : f_mn [Hz].
+    loss_factor : η_mn; ψ_mn = 2π f_mn (1 - i η_mn) (Section 5.2).
+    g : g_mn(r', φ'; r', φ'), contact to contact, complex (normalisation as chosen).
+    g_observers : g_mn(r_p, φ_p; r', φ'), shape (P, N), for extra observer points.
+    normalisation : 'paper', 'point_mobility' or 'table' (as given).
+    """
+
+    m: np.ndarray
+    n: np.ndarray
+    frequency_hz: np.ndarray
+    loss_factor: np.ndarray
+    g: np.ndarray
+    g_observers: np.ndarray
+    normalisation: str
+
+    @property
+    def psi(self) -> np.ndarray:
+        """ψ_mn = ω_mn + iδ_mn = 2π f_mn (1 - i η_mn) [rad/s] (eq 4.2, Section 5.2)."""
+        return 2 * np.pi * self.frequency_hz * (1 - 1j * self.loss_factor)
+
+    @property
+    def labels(self) -> list[tuple[int, int]]:
+        """(m, n) of each mode."""
+        return list(zip(self.m.tolist(), self.n.tolist()))
+
+    def __len__(self) -> int:
+        return len(self.m)
+
+
+@dataclass(frozen=True)
+class Model:
+    """Everything the iteration needs; built by :func:`build_model`."""
+
+    modes: ModalSet
+    friction: FrictionLaw
+    time_step: float
+    crabbing_speed: float
+    velocity_limit: float
+    divergence_policy: str
+    params: dict[str, Any] = field(repr=False)
+    disc: disc_mod.Disc | None = None
+
+    @property
+    def sample_rate(self) -> float:
+        """1/Δt [Hz]."""
+        return 1.0 / self.time_step
+
+
+def _disc_from(values: dict[str, Any]) -> disc_mod.Disc:
+    a, b = values['disc.outer_radius'], values['disc.inner_radius']
+    if b >= a:
+        raise ParameterError('disc.inner_radius', f'{b:g} m must be smaller than '
+                             f'disc.outer_radius ({a:g} m); allowed: (0, {a:g}) m')
+    return disc_mod.Disc(a, b, values['disc.thickness'], values['disc.youngs_modulus'],
+                         values['disc.density'], values['disc.poisson_ratio'])
+
+
+def _per_mode(values: dict[str, Any], name: str, count: int, *, allow_empty: bool = False
+              ) -> np.ndarray:
+    arr = np.asarray(values[name], dtype=float)
+    if arr.size == count:
+        return arr
+    if arr.size == 1:
+        return np.full(count, arr[0])
+    if arr.size == 0 and allow_empty:
+        return np.zeros(count)
+    raise ParameterError(name, f'has {arr.size} values for {count} modes; give one per mode '
+                         f'(in the order of modes.m/modes.n) or a single value')
+
+
+#: disc-mode results are pure functions of geometry and mode list; rebuilding a
+#: model after a friction or loss-factor change need not recompute Bessel roots.
+_MODE_CACHE: dict[tuple, list[disc_mod.DiscMode]] = {}
+
+
+def _cached_disc_modes(disc: disc_mod.Disc, mn: list[tuple[int, int]]):
+    key = (disc, tuple(mn))
+    if key not in _MODE_CACHE:
+        if len(_MODE_CACHE) > 32:
+            _MODE_CACHE.clear()
+        _MODE_CACHE[key] = disc_mod.disc_modes(disc, mn)
+    return _MODE_CACHE[key]
+
+
+def build_modal_set(values: dict[str, Any]) -> tuple[ModalSet, disc_mod.Disc]:
+    """Modal set from ``modes.*``, ``disc.*``, ``contact.*`` and ``observers.*``."""
+    m = np.asarray(values['modes.m'], dtype=int)
+    n = np.asarray(values['modes.n'], dtype=int)
+    if m.size != n.size:
+        raise ParameterError('modes.n', f'has {n.size} entries but modes.m has {m.size}; '
+                             'they must pair up')
+    if m.size == 0:
+        raise ParameterError('modes.m', 'needs at least one mode')
+    if len(set(zip(m.tolist(), n.tolist()))) != m.size:
+        raise ParameterError('modes.m', 'lists a mode (m, n) twice')
+    count = m.size
+    eta = _per_mode(values, 'modes.loss_factor', count)
+    disc = _disc_from(values)
+    r_c = values['contact.radius'] or disc.outer_radius
+    phi_c = values['contact.angle']
+    if not disc.inner_radius < r_c <= disc.outer_radius:
+        raise ParameterError('contact.radius', f'{r_c:g} m is not on the disc; allowed: '
+                             f'({disc.inner_radius:g}, {disc.outer_radius:g}] m or 0 (rim)')
+    r_obs = np.asarray(values['observers.radius'], dtype=float)
+    phi_obs = np.asarray(values['observers.angle'], dtype=float)
+    if r_obs.size != phi_obs.size:
+        raise ParameterError('observers.angle', f'has {phi_obs.size} entries but '
+                             f'observers.radius has {r_obs.size}')
+    if np.any((r_obs < disc.inner_radius) | (r_obs > disc.outer_radius)):
+        raise ParameterError('observers.radius', f'points must lie on the disc; allowed: '
+                             f'[{disc.inner_radius:g}, {disc.outer_radius:g}] m')
+    source = values['modes.source']
+    if source == 'table':
+        freq = np.asarray(values['modes.frequency_hz'], dtype=float)
+        if freq.size != count:
+            raise ParameterError('modes.frequency_hz', f'has {freq.size} values for {count} '
+                                 "modes; modes.source 'table' needs one per mode")
+        g = _per_mode(values, 'modes.g_real', count, allow_empty=True) \
+            + 1j * _per_mode(values, 'modes.g_imag', count)
+        if r_obs.size:
+            raise ParameterError('observers.radius', "observer points need modes.source "
+                                 "'disc' (a table gives g at the contact only)")
+        return ModalSet(m, n, freq, eta, g, np.zeros((0, count), complex), 'table'), disc
+    norm = values['modes.normalisation']
+    modes = _cached_disc_modes(disc, list(zip(m.tolist(), n.tolist())))
+    freq = np.array([md.frequency_hz for md in modes])
+    g = np.array([disc_mod.green_amplitude(disc, md, r_c, phi_c, r_c, phi_c, norm)
+                  for md in modes])
+    g_obs = np.array([[disc_mod.green_amplitude(disc, md, rp, pp, r_c, phi_c, norm)
+                       for md in modes] for rp, pp in zip(r_obs, phi_obs)],
+                     dtype=complex).reshape(r_obs.size, count)
+    return ModalSet(m, n, freq, eta, g, g_obs, norm), disc
+
+
+def build_model(values: dict[str, Any] | None = None) -> Model:
+    """Validate ``values`` (defaults fill what is missing) and build the model.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the offending parameter and the allowed range.
+    """
+    full = defaults('model')
+    full.update(validate(values or {}))
+    modes, disc = build_modal_set(full)
+    dt = full['time_step']
+    f_max = float(np.max(modes.frequency_hz))
+    if dt >= 0.5 / f_max:
+        raise ParameterError('time_step', f'{dt:g} s is too large for the highest mode '
+                             f'({f_max:.0f} Hz); allowed: (0, {0.5 / f_max:.3g}) s '
+                             '(Delta t < 1/(2 f_max))')
+    law = law_from_params(full)
+    return Model(modes, law, dt, full['crabbing_speed'], full['velocity_limit'],
+                 full['divergence_policy'], full, disc)
