@@ -16,6 +16,7 @@ from typing import Any, Iterable
 
 import yaml
 
+from . import node_params  # noqa: F401  (registers the node specs)
 from .params import ParameterError, SPEC_BY_NAME, defaults, validate
 
 
@@ -82,9 +83,12 @@ def parse_override(text: str) -> tuple[str, Any]:
         value = yaml.safe_load(raw) if raw.strip() else ''
     except yaml.YAMLError:
         value = raw
-    if isinstance(value, str) and value.lower() in ('nan', '.nan', 'inf', '-inf', '.inf',
-                                                       '-.inf'):
-        value = float(value.replace('.', ''))
+    if isinstance(value, str):
+        # YAML 1.1 reads 5e-5 (no dot) and nan/inf as text; ros2 param reads them as numbers
+        try:
+            value = float(value.replace('.nan', 'nan').replace('.inf', 'inf'))
+        except ValueError:
+            pass
     return name, value
 
 
