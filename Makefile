@@ -1,0 +1,38 @@
+# squeal_ros - two commands do all set-up on a fresh machine:
+#   make run    the closed-loop demo on the shipped default config (config/wheel.yaml)
+#   make test   the test suite
+# Both create .venv with the pinned requirements first.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+
+# DDS stays on this machine, always.
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+export ROS_DOMAIN_ID ?= 37
+export RCUTILS_LOGGING_BUFFERED_STREAM := 1
+
+.PHONY: run test bench simulate clean
+
+$(STAMP): requirements.txt setup.py setup.cfg package.xml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
+	$(PY) -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation -e .
+	touch $@
+
+run: $(STAMP)
+	$(VENV)/bin/squeal demo --ros-args --params-file config/wheel.yaml
+
+simulate: $(STAMP)
+	$(VENV)/bin/squeal simulate --params-file config/wheel.yaml --duration 0.3
+
+test: $(STAMP)
+	$(PY) -m pytest -q test
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_core.py
+	$(PY) benchmarks/bench_wheel.py
+
+clean:
+	rm -rf $(VENV) build install log *.egg-info

@@ -1,0 +1,225 @@
+"""``squeal``: the command-line face of squeal_ros.
+
+Offline subcommands use the core directly (no ROS): ``modes``, ``stability``,
+``simulate``, ``analyze``.  ``wheel``, ``spectrum``, ``controller``, ``demo``
+and ``record`` start the ROS 2 nodes with the arguments that follow
+(``squeal wheel --ros-args --params-file config/wheel.yaml``).
+
+Parameters come from the same ROS 2 params files as the nodes: later
+``--params-file`` files override earlier ones, ``-p NAME:=VALUE`` overrides
+files.  Bad values exit with status 2 and one line naming the parameter and its
+allowed range.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Sequence
+
+import numpy as np
+
+from .params import ParameterError
+
+NODE_COMMANDS = {
+    'wheel': 'squeal_ros.nodes.wheel',
+    'spectrum': 'squeal_ros.nodes.spectrum',
+    'controller': 'squeal_ros.nodes.controller',
+    'demo': 'squeal_ros.nodes.demo',
+    'record': 'squeal_ros.nodes.record',
+}
+
+
+def _add_param_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument('--params-file', action='append', default=[], metavar='F',
+                   help='ROS 2 params YAML file (repeatable; later files win)')
+    p.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
+                   help='override one parameter (repeatable; wins over files)')
+    p.add_argument('--json', action='store_true', help='print JSON instead of a table')
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog='squeal', description='Curve squeal of a railway wheel (Heckl & Abrahams 2000): '
+        'disc modes, stability, simulation, analysis, and the ROS 2 nodes.')
+    sub = parser.add_subparsers(dest='command', required=True)
+    p = sub.add_parser('modes', help='disc modes: f_mn, g_mn, eta_mn')
+    _add_param_args(p)
+    p = sub.add_parser('stability', help='linear stability about the slip branch, per mode')
+    _add_param_args(p)
+    p.add_argument('--method', choices=('discrete', 'continuous'), default='discrete',
+                   help='discrete = the iteration at time_step (default); continuous = dt -> 0')
+    p = sub.add_parser('simulate', help='run the iteration offline')
+    _add_param_args(p)
+    p.add_argument('--duration', type=float, required=True, metavar='S',
+                   help='simulated time [s]')
+    p.add_argument('--out', metavar='RUN.npz', help='save t, velocity, friction_force (SI)')
+    p.add_argument('--plot', metavar='RUN.png', help='plot time history, spectrogram, spectrum')
+    p.add_argument('--wav', metavar='RUN.wav', help='contact velocity as 48 kHz WAV')
+    p.add_argument('--kernel', choices=('fast', 'reference'), default='fast')
+    p = sub.add_parser('analyze', help='squeal verdict of a run.npz or an MCAP recording')
+    p.add_argument('path', help='run.npz from simulate --out, or a .mcap recording')
+    p.add_argument('--topic', default=None,
+                   help='velocity topic in a recording (default: the first contact_velocity)')
+    p.add_argument('--json', action='store_true')
+    for name in NODE_COMMANDS:
+        sub.add_parser(name, help=f'start the ROS 2 {name} (arguments pass to ROS)',
+                       add_help=False)
+    return parser
+
+
+def _model(args):
+    from .model import build_model
+    from .paramfile import resolve
+    return build_model(resolve(args.params_file, args.param))
+
+
+def _cmd_modes(args) -> int:
+    model = _model(args)
+    ms = model.modes
+    rows = [{'m': int(m), 'n': int(n), 'frequency_hz': float(f), 'g_real': float(g.real),
+             'g_imag': float(g.imag), 'loss_factor': float(eta)}
+            for m, n, f, g, eta in zip(ms.m, ms.n, ms.frequency_hz, ms.g, ms.loss_factor)]
+    if args.json:
+        print(json.dumps({'normalisation': ms.normalisation, 'modes': rows}, indent=2))
+        return 0
+    unit = {'paper': "Table 1 scale", 'point_mobility': 'm/(N s)', 'table': 'as given'}
+    print(f"g_mn at the contact, normalisation '{ms.normalisation}' ({unit[ms.normalisation]})")
+    print(f"{'m':>3} {'n':>3} {'f_mn [Hz]':>11} {'real(g)':>12} {'imag(g)':>12} {'eta':>7}")
+    for r in rows:
+        print(f"{r['m']:>3} {r['n']:>3} {r['frequency_hz']:>11.1f} {r['g_real']:>12.4g} "
+              f"{r['g_imag']:>12.4g} {r['loss_factor']:>7.4g}")
+    return 0
+
+
+def _cmd_stability(args) -> int:
+    from .stability import effective_slope, mode_stability
+    model = _model(args)
+    result = mode_stability(model, method=args.method)
+    rows = [{'m': s.m, 'n': s.n, 'frequency_hz': s.frequency_hz,
+             'growth_rate_per_s': s.growth_rate_per_s} for s in result]
+    slope = effective_slope(model)
+    if args.json:
+        print(json.dumps({'method': args.method, 'slope_n_s_per_m': slope, 'modes': rows},
+                         indent=2))
+        return 0
+    print(f'linearised about v = 0: dF/dv = {slope:.6g} N s/m, method {args.method}')
+    print(f"{'m':>3} {'n':>3} {'f [Hz]':>10} {'growth [1/s]':>13}  state")
+    for r in rows:
+        state = 'UNSTABLE' if r['growth_rate_per_s'] > 0 else 'stable'
+        print(f"{r['m']:>3} {r['n']:>3} {r['frequency_hz']:>10.1f} "
+              f"{r['growth_rate_per_s']:>13.1f}  {state}")
+    return 0
+
+
+class _Progress:
+    """A one-line progress bar on stderr, only when it is a terminal."""
+
+    def __init__(self, label: str):
+        self.label = label
+        self.enabled = sys.stderr.isatty()
+        self.last = -1
+
+    def __call__(self, fraction: float) -> None:
+        pct = int(fraction * 100)
+        if self.enabled and pct != self.last:
+            self.last = pct
+            bar = '#' * (pct // 4)
+            sys.stderr.write(f'\r{self.label} [{bar:<25}] {pct:3d}%')
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write('\n')
+
+
+def _cmd_simulate(args) -> int:
+    from .iteration import simulate
+    if not (np.isfinite(args.duration) and args.duration > 0):
+        raise ParameterError('--duration', f'{args.duration} is not allowed; allowed: (0, inf) s')
+    model = _model(args)
+    progress = _Progress(f'simulating {args.duration:g} s')
+    run = simulate(model, args.duration, kernel=args.kernel, progress=progress)
+    progress.close()
+    summary = run_summary(run.t, run.velocity, run.friction_force, model)
+    summary['divergences'] = len(run.divergences)
+    summary['stopped'] = run.stopped
+    if run.divergences:
+        summary['first_divergence_s'] = run.divergences[0] * model.time_step
+    if args.out:
+        np.savez(args.out, t=run.t, velocity=run.velocity, friction_force=run.friction_force,
+                 observer_velocity=run.observer_velocity, time_step=model.time_step,
+                 mode_m=model.modes.m, mode_n=model.modes.n,
+                 mode_frequency_hz=model.modes.frequency_hz,
+                 params_json=json.dumps(model.params))
+    if args.plot:
+        from .plotting import plot_run
+        plot_run(args.plot, run.t, run.velocity, run.friction_force, modes=model.modes)
+    if args.wav:
+        from .audio import write_wav
+        write_wav(args.wav, run.velocity, 1.0 / model.time_step)
+    _print_summary(summary, args.json)
+    return 0
+
+
+def run_summary(t, velocity, friction_force, model) -> dict:
+    """Verdict of a run as a JSON-ready dict (see :func:`squeal_ros.analysis.analyze_run`)."""
+    from .analysis import analyze_run
+    verdict = analyze_run(t, velocity, friction_force, modes=model.modes if model else None)
+    out = verdict.to_dict()
+    out['dominant_frequency_hz'] = out.get('frequency_hz')
+    out['duration_s'] = float(t[-1] - t[0]) if len(t) else 0.0
+    out['samples'] = int(len(t))
+    return out
+
+
+def _print_summary(summary: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(summary, indent=2, default=_jsonable))
+        return
+    for key, value in summary.items():
+        print(f'{key:>24}: {_jsonable(value) if not isinstance(value, (int, float, str, bool, type(None))) else value}')
+
+
+def _jsonable(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (tuple, np.ndarray)):
+        return list(value)
+    raise TypeError(type(value))
+
+
+def _cmd_analyze(args) -> int:
+    from .recording import read_run
+    t, velocity, friction_force, modes = read_run(args.path, topic=args.topic)
+    from .analysis import analyze_run
+    summary = analyze_run(t, velocity, friction_force, modes=modes).to_dict()
+    summary['dominant_frequency_hz'] = summary.get('frequency_hz')
+    _print_summary(summary, args.json)
+    return 0
+
+
+COMMANDS = {'modes': _cmd_modes, 'stability': _cmd_stability, 'simulate': _cmd_simulate,
+            'analyze': _cmd_analyze}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``squeal``; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in NODE_COMMANDS:
+        import importlib
+        module = importlib.import_module(NODE_COMMANDS[argv[0]])
+        return module.main(argv[1:]) or 0
+    args = _parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except ParameterError as err:
+        print(f'squeal: error: {err}', file=sys.stderr)
+        return 2
+    except (OSError, ValueError) as err:
+        print(f'squeal: error: {err}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,38 @@
+"""Small independent oracles used by the physics tests (deliberately not the package's)."""
+import numpy as np
+
+from squeal_ros.model import build_model
+from squeal_ros.paramfile import resolve
+
+ROOT = __file__.rsplit('/test/', 1)[0]
+
+
+def config(name: str) -> str:
+    """Path of a shipped params file."""
+    return f'{ROOT}/config/{name}'
+
+
+def case_model(*files: str, **overrides):
+    """Model from shipped params files plus overrides given as name=value (dots as __)."""
+    values = resolve([config(f) for f in files])
+    values.update({k.replace('__', '.'): v for k, v in overrides.items()})
+    return build_model(values)
+
+
+def dominant_frequency(x: np.ndarray, dt: float, pad: int = 16) -> float:
+    """Frequency [Hz] of the largest peak of a Hann-windowed, zero-padded FFT."""
+    x = np.asarray(x) - np.mean(x)
+    n = len(x) * pad
+    spec = np.abs(np.fft.rfft(x * np.hanning(len(x)), n))
+    spec[0] = 0
+    return float(np.fft.rfftfreq(n, dt)[np.argmax(spec)])
+
+
+def band_amplitude(x: np.ndarray, dt: float, f0: float, rel_width: float = 0.03) -> float:
+    """Peak FFT amplitude of x within f0 (1 ± rel_width)."""
+    x = np.asarray(x) - np.mean(x)
+    n = len(x) * 4
+    spec = np.abs(np.fft.rfft(x * np.hanning(len(x)), n))
+    f = np.fft.rfftfreq(n, dt)
+    sel = np.abs(f - f0) <= rel_width * f0
+    return float(spec[sel].max())
