@@ -77,8 +77,8 @@ class Disc:
         return np.asarray(k) ** 2 * np.sqrt(self.bending_stiffness / self.mass_per_area)
 
 
-def _bessel_columns(m: int, x: float, derivative: int) -> np.ndarray:
-    """[J, I, Y, K]^(derivative)(x) for order m."""
+def _bessel_columns(m: int, x, derivative: int) -> np.ndarray:
+    """[J, I, Y, K]^(derivative)(x) for order m (x scalar or array: columns first)."""
     return np.array([special.jvp(m, x, derivative), special.ivp(m, x, derivative),
                      special.yvp(m, x, derivative), special.kvp(m, x, derivative)])
 
@@ -96,43 +96,54 @@ def boundary_matrix(disc: Disc, m: int, k: float) -> np.ndarray:
     moment = xa ** 2 * z2 + nu * xa * z1 - nu * m ** 2 * z0
     shear = xa ** 3 * z3 + xa ** 2 * z2 - (1 + (2 - nu) * m ** 2) * xa * z1 \
         + (3 - nu) * m ** 2 * z0
-    return np.array([_bessel_columns(m, xb, 0), _bessel_columns(m, xb, 1), moment, shear])
+    mat = np.array([_bessel_columns(m, xb, 0), _bessel_columns(m, xb, 1), moment, shear])
+    return np.moveaxis(mat, (0, 1), (-2, -1)) if mat.ndim == 3 else mat
 
 
 def _scaled(mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # Column scaling keeps I (growing) and K, Y (singular near 0) comparable; positive
     # factors do not change the sign of the determinant.
-    scale = np.abs(mat).max(axis=0)
-    return mat / scale, scale
+    scale = np.abs(mat).max(axis=-2, keepdims=True)
+    return mat / scale, scale[..., 0, :]
 
 
-def frequency_determinant(disc: Disc, m: int, k: float) -> float:
-    """det of :func:`boundary_matrix`; its zeros in k are the k_mn."""
-    return float(np.linalg.det(_scaled(boundary_matrix(disc, m, k))[0]))
+def frequency_determinant(disc: Disc, m: int, k):
+    """det of the column-scaled :func:`boundary_matrix`; its zeros in k are the k_mn.
+
+    ``k`` may be an array (one determinant per element).
+    """
+    det = np.linalg.det(_scaled(boundary_matrix(disc, m, k))[0])
+    return float(det) if np.ndim(det) == 0 else det
 
 
 def wavenumbers(disc: Disc, m: int, count: int, *, step: float = 0.02) -> np.ndarray:
     """The first ``count`` allowed wavenumbers k_m1, k_m2, ... [1/m] for order m.
 
-    Roots of the frequency equation are bracketed by a scan in k·a with ``step``
-    and refined with Brent's method (the paper suggests bracketing + Newton).
+    Roots of the frequency equation are bracketed by sign changes on a grid in
+    k·a with spacing ``step`` (evaluated a window at a time) and refined with
+    Brent's method (the paper suggests bracketing + Newton).
     """
     a = disc.outer_radius
     roots: list[float] = []
-    x_lo = 0.05
-    f_lo = frequency_determinant(disc, m, x_lo / a)
+    x_start, window = 0.05, 400
     while len(roots) < count:
-        x_hi = x_lo + step
-        f_hi = frequency_determinant(disc, m, x_hi / a)
-        if f_lo == 0.0:
-            roots.append(x_lo / a)
-        elif np.sign(f_hi) != np.sign(f_lo):
-            root = optimize.brentq(lambda x: frequency_determinant(disc, m, x / a), x_lo, x_hi,
-                                   xtol=1e-14, rtol=1e-14)
+        x = x_start + step * np.arange(window + 1)
+        det = frequency_determinant(disc, m, x / a)
+        sign = np.sign(det)
+        for i in np.flatnonzero(sign[:-1] * sign[1:] <= 0):
+            if len(roots) == count:
+                break
+            if det[i] == 0.0:
+                roots.append(x[i] / a)
+                continue
+            if det[i + 1] == 0.0:
+                continue    # taken as det[i] of the next interval
+            root = optimize.brentq(lambda y: frequency_determinant(disc, m, y / a),
+                                   x[i], x[i + 1], xtol=1e-14, rtol=1e-14)
             roots.append(root / a)
-        x_lo, f_lo = x_hi, f_hi
-        if x_lo > 500 + 10 * m:
-            raise RuntimeError(f'found only {len(roots)} roots for m={m} below k a = {x_lo:.0f}')
+        x_start = x[-1]
+        if x_start > 500 + 10 * m:
+            raise RuntimeError(f'found only {len(roots)} roots for m={m} below k a = {x_start:.0f}')
     return np.array(roots[:count])
 
 

@@ -84,19 +84,29 @@ class Simulator:
         old = getattr(self, 'model', None)
         J = np.zeros(len(model.modes), complex)
         if keep_state and old is not None:
+            old_J = self.J
             index = {mn: i for i, mn in enumerate(old.modes.labels)}
             for i, mn in enumerate(model.modes.labels):
                 if mn in index:
-                    J[i] = self.J[index[mn]]
+                    J[i] = old_J[index[mn]]
         self.model = model
-        self.J = J
-        self._a, self._b, self._c, self._c_obs = coefficients(model)
+        self._Jr, self._Ji = J.real.copy(), J.imag.copy()
+        a, b, c, c_obs = coefficients(model)
+        self._coeffs = tuple(np.ascontiguousarray(x) for x in (
+            a.real, a.imag, b.real, b.imag, c.real, c.imag, c_obs.real, c_obs.imag))
+        self._c = c
         self._law_id = model.friction.law_id
         self._p = model.friction.packed()
 
+    @property
+    def J(self) -> np.ndarray:
+        """Modal state J_mn = e^{-iψ_mn t} I_mn(t) (a copy)."""
+        return self._Jr + 1j * self._Ji
+
     def reset(self) -> None:
         """Put the disc back at rest (J = 0), keeping the sample counter."""
-        self.J[:] = 0
+        self._Jr[:] = 0
+        self._Ji[:] = 0
 
     def modal_velocity(self) -> np.ndarray:
         """Per-mode contribution Re(c_mn J_mn) to the current contact velocity [m/s]."""
@@ -121,21 +131,21 @@ class Simulator:
         u = np.ascontiguousarray(u)
         v = np.empty(n)
         F = np.empty(n)
-        vobs = np.empty((self._c_obs.shape[0], n))
+        vobs = np.empty((self._coeffs[6].shape[0], n))
         k0 = self.sample
         divergences: list[int] = []
         start = 0
         stopped = False
         while start < n:
-            done = self._kernel(self.J, self._a, self._b, self._c, self._c_obs, self._law_id,
-                                self._p, V[start:], u[start:], v[start:], F[start:],
-                                vobs[:, start:], self.model.velocity_limit)
+            done = self._kernel(self._Jr, self._Ji, *self._coeffs, self._law_id, self._p,
+                                V[start:], u[start:], v[start:], F[start:], vobs[:, start:],
+                                self.model.velocity_limit)
             start += done
             if start >= n:
                 break
             divergences.append(k0 + start)
             self.divergence_count += 1
-            self.J[:] = 0
+            self.reset()
             if self.model.divergence_policy == 'stop':
                 stopped = True
                 break
