@@ -61,6 +61,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('path', help='run.npz from simulate --out, or a .mcap recording')
     p.add_argument('--topic', default=None,
                    help='velocity topic in a recording (default: the first contact_velocity)')
+    p.add_argument('--params-file', action='append', default=[], metavar='F',
+                   help='params file(s) of the run, for the modal set of a recording')
+    p.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE')
     p.add_argument('--json', action='store_true')
     for name in NODE_COMMANDS:
         sub.add_parser(name, help=f'start the ROS 2 {name} (arguments pass to ROS)',
@@ -192,6 +195,8 @@ def _jsonable(value):
 def _cmd_analyze(args) -> int:
     from .recording import read_run
     t, velocity, friction_force, modes = read_run(args.path, topic=args.topic)
+    if modes is None and (args.params_file or args.param):
+        modes = _model(args).modes
     from .analysis import analyze_run
     summary = analyze_run(t, velocity, friction_force, modes=modes).to_dict()
     summary['dominant_frequency_hz'] = summary.get('frequency_hz')
@@ -209,7 +214,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if argv and argv[0] in NODE_COMMANDS:
         import importlib
         module = importlib.import_module(NODE_COMMANDS[argv[0]])
-        return module.main(argv[1:]) or 0
+        # node mains take a full argv (program name first), like sys.argv
+        return module.main([f'squeal {argv[0]}'] + argv[1:]) or 0
     args = _parser().parse_args(argv)
     try:
         return COMMANDS[args.command](args)

@@ -144,11 +144,11 @@ def law_from_params(values: dict[str, Any]) -> FrictionLaw:
         dv = values['friction.delta_v']
         if dv == 0.0:
             if gamma <= stick:
-                raise ParameterError('friction.gamma', f'must exceed friction.stick_slope '
-                                     f'({stick:g} N s/m) for a continuous stick band')
+                raise ParameterError('friction.gamma', f'{gamma:g} N s/m must exceed friction.stick_slope '
+                                     f'for a continuous stick band; allowed: ({stick:g}, inf) N s/m')
             if continuous_delta_v(f0, gamma, stick, V) < 0:
-                raise ParameterError('friction.f0', 'F0 + gamma V must be >= 0 for the '
-                                     'continuous stick/slip law (Delta V >= 0)')
+                raise ParameterError('friction.f0', f'F0 + gamma V must be >= 0 for the continuous '
+                                     f'stick/slip law; allowed: [{-gamma * V:g}, inf) N')
             dv = -1.0
         return FrictionLaw(name, (f0, gamma, stick, dv))
     if name == 'coulomb':
@@ -162,4 +162,4 @@ def law_from_params(values: dict[str, Any]) -> FrictionLaw:
                                   values['friction.mu_static'], values['friction.mu_dynamic'],
                                   values['friction.saturation_creepage'],
                                   values['friction.falling_creepage']))
-    raise ParameterError('friction.law', f'unknown law {name!r}')
+    raise ParameterError('friction.law', f'unknown law {name!r}; allowed: ' + ', '.join(LAW_IDS))

@@ -89,8 +89,8 @@ def _per_mode(values: dict[str, Any], name: str, count: int, *, allow_empty: boo
         return np.full(count, arr[0])
     if arr.size == 0 and allow_empty:
         return np.zeros(count)
-    raise ParameterError(name, f'has {arr.size} values for {count} modes; give one per mode '
-                         f'(in the order of modes.m/modes.n) or a single value')
+    raise ParameterError(name, f'has {arr.size} values for {count} modes; allowed: {count} '
+                         'values (in the order of modes.m/modes.n) or 1 value for all')
 
 
 #: disc-mode results are pure functions of geometry and mode list; rebuilding a
@@ -113,11 +113,11 @@ def build_modal_set(values: dict[str, Any]) -> tuple[ModalSet, disc_mod.Disc]:
     n = np.asarray(values['modes.n'], dtype=int)
     if m.size != n.size:
         raise ParameterError('modes.n', f'has {n.size} entries but modes.m has {m.size}; '
-                             'they must pair up')
+                             f'allowed: {m.size} entries (one per mode)')
     if m.size == 0:
-        raise ParameterError('modes.m', 'needs at least one mode')
+        raise ParameterError('modes.m', 'is empty; allowed: at least one mode')
     if len(set(zip(m.tolist(), n.tolist()))) != m.size:
-        raise ParameterError('modes.m', 'lists a mode (m, n) twice')
+        raise ParameterError('modes.m', 'lists a mode (m, n) twice; allowed: distinct modes')
     count = m.size
     eta = _per_mode(values, 'modes.loss_factor', count)
     disc = _disc_from(values)
@@ -130,7 +130,7 @@ def build_modal_set(values: dict[str, Any]) -> tuple[ModalSet, disc_mod.Disc]:
     phi_obs = np.asarray(values['observers.angle'], dtype=float)
     if r_obs.size != phi_obs.size:
         raise ParameterError('observers.angle', f'has {phi_obs.size} entries but '
-                             f'observers.radius has {r_obs.size}')
+                             f'observers.radius has {r_obs.size}; allowed: {r_obs.size}')
     if np.any((r_obs < disc.inner_radius) | (r_obs > disc.outer_radius)):
         raise ParameterError('observers.radius', f'points must lie on the disc; allowed: '
                              f'[{disc.inner_radius:g}, {disc.outer_radius:g}] m')
@@ -139,12 +139,12 @@ def build_modal_set(values: dict[str, Any]) -> tuple[ModalSet, disc_mod.Disc]:
         freq = np.asarray(values['modes.frequency_hz'], dtype=float)
         if freq.size != count:
             raise ParameterError('modes.frequency_hz', f'has {freq.size} values for {count} '
-                                 "modes; modes.source 'table' needs one per mode")
+                                 f"modes; allowed: {count} values (modes.source 'table')")
         g = _per_mode(values, 'modes.g_real', count, allow_empty=True) \
             + 1j * _per_mode(values, 'modes.g_imag', count)
         if r_obs.size:
             raise ParameterError('observers.radius', "observer points need modes.source "
-                                 "'disc' (a table gives g at the contact only)")
+                                 "'disc' (a table gives g at the contact only); allowed: []")
         return ModalSet(m, n, freq, eta, g, np.zeros((0, count), complex), 'table'), disc
     norm = values['modes.normalisation']
     modes = _cached_disc_modes(disc, list(zip(m.tolist(), n.tolist())))

@@ -60,12 +60,13 @@ def read_block(msg: Float64MultiArray, *, require_time: bool = True
         if rows != 2 or n < 1 or offset + 2 * n > data.size:
             raise BlockError('malformed', f'2-D block needs dim sizes (2, N) and 2N values, '
                              f'got ({rows}, {n}) with {data.size} values')
-        stride0 = int(dims[0].stride) or 2 * n
-        if stride0 < n or offset + stride0 + n > data.size:
-            raise BlockError('malformed', f'dim[0].stride {dims[0].stride} does not fit {n} '
+        # element (channel i, sample j) sits at data_offset + dim[1].stride * i + j
+        row = int(dims[1].stride) or n
+        if row < n or offset + row + n > data.size:
+            raise BlockError('malformed', f'dim[1].stride {dims[1].stride} does not fit {n} '
                              f'samples in {data.size} values')
         t = data[offset:offset + n]
-        x = data[offset + stride0:offset + stride0 + n]
+        x = data[offset + row:offset + row + n]
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
             raise BlockError('non_finite', 'block holds NaN or inf')
         if n > 1 and not np.all(np.diff(t) > 0):

@@ -1,0 +1,89 @@
+"""Node ``record``: write the wheel's topics to a rosbag2 MCAP recording.
+
+``squeal record --ros-args -p output:=run_bag`` subscribes to the topics in
+``topics`` (relative names, so ``-r __ns:=/bogie1/wheel_l`` records one wheel)
+and writes every message, still serialised, with its receipt time into a bag
+directory (``metadata.yaml`` + ``.mcap``) that ``ros2 bag info``, ``ros2 bag
+play`` and Foxglove open, and that ``squeal analyze`` reads.
+
+Subscriptions are raw (no deserialisation), RELIABLE with a deep queue, so
+recording costs little and keeps bursts.
+"""
+from __future__ import annotations
+
+import datetime
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rcl_interfaces.msg import ParameterDescriptor
+
+from ..recording import TOPIC_TYPES, BagRecorder
+
+DEFAULT_TOPICS = ['contact_velocity', 'friction_force', 'crabbing_speed', 'control_force',
+                  'control_force_block', 'squeal_frequency', 'squeal_level', 'squealing',
+                  '/clock', '/diagnostics']
+
+
+def _msg_class(type_name: str):
+    pkg, _, name = type_name.split('/')
+    module = __import__(f'{pkg}.msg', fromlist=[name])
+    return getattr(module, name)
+
+
+class RecordNode(Node):
+    """Raw subscriber that appends every message to a :class:`BagRecorder`."""
+
+    def __init__(self, **kwargs):
+        super().__init__('record', **kwargs)
+        stamp = datetime.datetime.now().strftime('%Y%m%d_%H%M%S')
+        output = self.declare_parameter(
+            'output', f'squeal_{stamp}', ParameterDescriptor(
+                description='Bag directory to create (rosbag2, MCAP storage).',
+                read_only=True)).value
+        topics = self.declare_parameter(
+            'topics', DEFAULT_TOPICS, ParameterDescriptor(
+                description='Topics to record (relative names resolve in the node namespace).',
+                read_only=True)).value
+        resolved = {}
+        for topic in topics:
+            key = topic.strip('/').split('/')[-1]
+            if key not in TOPIC_TYPES:
+                raise ValueError(f'topics: {topic!r} has no known type; allowed: '
+                                 + ', '.join(sorted(TOPIC_TYPES)))
+            resolved[self.resolve_topic_name(topic)] = TOPIC_TYPES[key]
+        self.recorder = BagRecorder(output, resolved)
+        qos = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE)
+        self._subs = [self.create_subscription(_msg_class(msgtype), name,
+                                               self._writer_for(name), qos, raw=True)
+                      for name, msgtype in resolved.items()]
+        self.get_logger().info(f'recording {len(resolved)} topics to {output}')
+
+    def _writer_for(self, topic: str):
+        def write(raw: bytes) -> None:
+            self.recorder.write(topic, self.get_clock().now().nanoseconds, raw)
+        return write
+
+    def close(self) -> None:
+        """Finish the bag."""
+        self.recorder.close()
+
+
+def main(args=None) -> int:
+    """Entry point of ``record`` / ``squeal record``."""
+    rclpy.init(args=sys.argv if args is None else args)
+    node = None
+    try:
+        node = RecordNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.close()
+            node.get_logger().info(f'wrote {sum(node.recorder.counts.values())} messages')
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,171 @@
+"""rosbag2 recordings in MCAP storage, without rosbag2 (which is not on PyPI).
+
+:class:`BagRecorder` writes already-serialised (CDR) messages into a rosbag2 bag
+directory - ``metadata.yaml`` plus one ``.mcap`` file - with the `rosbags`
+library, so ``ros2 bag info``/``ros2 bag play`` and Foxglove open it.
+:func:`read_run` loads a run for analysis from either such a bag (or a bare
+``.mcap`` file inside it) or an ``.npz`` written by ``squeal simulate --out``.
+
+Nothing here imports rclpy; the ``record`` node hands over raw CDR bytes.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+
+#: message types this package records, by topic suffix
+TOPIC_TYPES = {
+    'contact_velocity': 'std_msgs/msg/Float64MultiArray',
+    'friction_force': 'std_msgs/msg/Float64MultiArray',
+    'observer_velocity': 'std_msgs/msg/Float64MultiArray',
+    'control_force_block': 'std_msgs/msg/Float64MultiArray',
+    'control_force': 'std_msgs/msg/Float64',
+    'crabbing_speed': 'std_msgs/msg/Float64',
+    'squeal_frequency': 'std_msgs/msg/Float64',
+    'squeal_level': 'std_msgs/msg/Float64',
+    'squealing': 'std_msgs/msg/Bool',
+    'spectrum': 'std_msgs/msg/Float64MultiArray',
+    'clock': 'rosgraph_msgs/msg/Clock',
+    'diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+}
+
+
+def _typestore():
+    from rosbags.typesys import Stores, get_typestore
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+class BagRecorder:
+    """Write CDR-serialised messages to a rosbag2 (MCAP) bag directory.
+
+    Parameters
+    ----------
+    path : bag directory to create (must not exist).
+    topics : mapping topic name -> ROS message type ('std_msgs/msg/Float64MultiArray').
+    """
+
+    def __init__(self, path: str | os.PathLike, topics: dict[str, str]):
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        self.path = Path(path)
+        if self.path.exists():
+            raise FileExistsError(f'{self.path} exists; a recording needs a new directory')
+        store = _typestore()
+        self._writer = Writer(self.path, version=8, storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._conns = {topic: self._writer.add_connection(topic, msgtype, typestore=store)
+                       for topic, msgtype in topics.items()}
+        self.counts = {topic: 0 for topic in topics}
+
+    def write(self, topic: str, timestamp_ns: int, cdr: bytes) -> None:
+        """Append one serialised message received at ``timestamp_ns`` (ns since epoch)."""
+        self._writer.write(self._conns[topic], int(timestamp_ns), cdr)
+        self.counts[topic] += 1
+
+    def close(self) -> None:
+        """Finish the bag (writes metadata.yaml)."""
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _bag_dir(path: Path) -> Path:
+    return path.parent if path.suffix == '.mcap' else path
+
+
+def read_bag_blocks(path: str | os.PathLike, topic_suffix: str
+                    ) -> tuple[np.ndarray, np.ndarray, str]:
+    """Concatenated (t, x) of all blocks on the first topic ending in ``topic_suffix``.
+
+    Blocks follow the contract of :mod:`squeal_ros.nodes.blocks` (time channel, value
+    channel); duplicates and overlaps (a replayed block) are dropped, gaps kept.
+    Returns (t, x, topic name).
+    """
+    from rosbags.highlevel import AnyReader
+    bag = _bag_dir(Path(path))
+    with AnyReader([bag], default_typestore=_typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic.rstrip('/').endswith(topic_suffix)]
+        if not conns:
+            names = sorted({c.topic for c in reader.connections})
+            raise ValueError(f'{bag}: no topic ending in {topic_suffix!r}; topics: {names}')
+        topic = conns[0].topic
+        ts, xs = [], []
+        last = -np.inf
+        for conn, _, raw in reader.messages(connections=[c for c in conns if c.topic == topic]):
+            msg = reader.deserialize(raw, conn.msgtype)
+            t, x = _block_arrays(msg)
+            keep = t > last
+            if np.any(keep):
+                ts.append(t[keep])
+                xs.append(x[keep])
+                last = t[keep][-1]
+    if not ts:
+        raise ValueError(f'{bag}: topic {topic} holds no samples')
+    return np.concatenate(ts), np.concatenate(xs), topic
+
+
+def _block_arrays(msg) -> tuple[np.ndarray, np.ndarray]:
+    data = np.asarray(msg.data, dtype=float)
+    dims = msg.layout.dim
+    if len(dims) != 2 or dims[0].size != 2:
+        raise ValueError('recorded message does not follow the 2-D block contract')
+    n = int(dims[1].size)
+    off = int(msg.layout.data_offset)
+    row = int(dims[1].stride) or n       # element (i, j) at data_offset + dim[1].stride i + j
+    return data[off:off + n], data[off + row:off + row + n]
+
+
+def read_run(path: str | os.PathLike, topic: str | None = None):
+    """(t, velocity, friction_force or None, modes or None) of a run file or recording.
+
+    ``path`` is a ``.npz`` from ``squeal simulate --out`` or a rosbag2 MCAP bag
+    (directory, or the ``.mcap`` inside it) recorded from the wheel's topics.
+    ``modes`` is an object with ``frequency_hz`` and ``labels`` when known.
+    """
+    p = Path(path)
+    if p.suffix == '.npz':
+        with np.load(p) as data:
+            modes = None
+            if 'mode_frequency_hz' in data:
+                modes = _Modes(data['mode_frequency_hz'], data['mode_m'], data['mode_n'])
+            return data['t'], data['velocity'], data['friction_force'], modes
+    t, v, found = read_bag_blocks(p, topic or 'contact_velocity')
+    sibling = (found[:-len('contact_velocity')] if found.endswith('contact_velocity')
+               else '') + 'friction_force'
+    try:
+        tf, F, _ = read_bag_blocks(p, sibling)
+    except ValueError:
+        return t, v, None, None
+    if not np.array_equal(tf, t):
+        F = np.interp(t, tf, F)
+    return t, v, F, None
+
+
+class _Modes:
+    """Minimal modal table (frequency_hz, labels) for analysis of stored runs."""
+
+    def __init__(self, frequency_hz: Iterable[float], m: Iterable[int], n: Iterable[int]):
+        self.frequency_hz = np.asarray(frequency_hz, dtype=float)
+        self.m = np.asarray(m, dtype=int)
+        self.n = np.asarray(n, dtype=int)
+
+    @property
+    def labels(self) -> list[tuple[int, int]]:
+        return list(zip(self.m.tolist(), self.n.tolist()))
+
+
+def bag_summary(path: str | os.PathLike) -> dict:
+    """Topic -> message count of a bag (what ``ros2 bag info`` lists)."""
+    from rosbags.highlevel import AnyReader
+    with AnyReader([_bag_dir(Path(path))], default_typestore=_typestore()) as reader:
+        return {c.topic: c.msgcount for c in reader.connections}
+
+

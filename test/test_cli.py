@@ -1,0 +1,86 @@
+"""The ``squeal`` command line: JSON outputs, params layering, refusals."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from squeal_ros.cli import main
+
+from helpers import config
+
+
+def run_cli(capsys, *args):
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_modes_json_lists_table1_scale_modes(capsys):
+    code, out, _ = run_cli(capsys, 'modes', '--params-file', config('wheel.yaml'), '--json')
+    assert code == 0
+    modes = json.loads(out)['modes']
+    assert [(r['m'], r['n']) for r in modes] == [(0, 1), (1, 1), (2, 1), (3, 1), (4, 1)]
+    r31 = modes[3]
+    assert set(r31) == {'m', 'n', 'frequency_hz', 'g_real', 'g_imag', 'loss_factor'}
+    assert r31['frequency_hz'] == pytest.approx(6482, rel=2e-3)
+    assert r31['g_imag'] == pytest.approx(2141e-9, rel=0.03)
+    assert r31['loss_factor'] == 0.004
+
+
+def test_later_files_and_p_override_earlier(capsys):
+    code, out, _ = run_cli(capsys, 'modes', '--params-file', config('fig8a.yaml'),
+                           '--params-file', config('table1_modes.yaml'),
+                           '-p', 'modes.loss_factor:=[0.1]', '--json')
+    modes = json.loads(out)['modes']
+    assert modes[3]['frequency_hz'] == 6482.0             # from the table overlay
+    assert all(r['loss_factor'] == 0.1 for r in modes)    # -p wins over files
+
+
+def test_stability_json(capsys):
+    code, out, _ = run_cli(capsys, 'stability', '--params-file', config('fig7c.yaml'), '--json')
+    rows = {(r['m'], r['n']): r for r in json.loads(out)['modes']}
+    assert code == 0 and rows[(3, 1)]['growth_rate_per_s'] > rows[(2, 1)]['growth_rate_per_s'] > 0
+    assert set(rows[(3, 1)]) == {'m', 'n', 'frequency_hz', 'growth_rate_per_s'}
+
+
+def test_simulate_writes_npz_and_summary(capsys, tmp_path):
+    out_file = tmp_path / 'run.npz'
+    code, out, _ = run_cli(capsys, 'simulate', '--params-file', config('fig8a.yaml'),
+                           '--duration', '0.25', '--out', str(out_file), '--json')
+    assert code == 0
+    summary = json.loads(out)
+    assert summary['dominant_frequency_hz'] == pytest.approx(3636, rel=0.01)
+    assert summary['peak_velocity'] == pytest.approx(50e-6, rel=0.25)
+    data = np.load(out_file)
+    assert data['t'].shape == data['velocity'].shape == data['friction_force'].shape
+    assert len(data['t']) == round(0.25 / 6e-6)
+    assert data['t'][1] - data['t'][0] == pytest.approx(6e-6)
+
+
+@pytest.mark.parametrize('override,name', [
+    ('disc.thickness:=-0.003', 'disc.thickness'),
+    ('disc.inner_radius:=0.04', 'disc.inner_radius'),
+    ('friction.law:=sticky', 'friction.law'),
+    ('friction.gamma:=nan', 'friction.gamma'),
+    ('time_step:=1e-4', 'time_step'),
+    ('modes.loss_factor:=[0.1, 0.2]', 'modes.loss_factor'),
+])
+def test_bad_values_exit_nonzero_with_one_clear_line(capsys, override, name):
+    code, out, err = run_cli(capsys, 'simulate', '--duration', '0.01', '-p', override)
+    assert code == 2 and out == ''
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and name in lines[0] and 'allowed' in lines[0]
+
+
+def test_installed_console_script_runs():
+    exe = os.path.join(os.path.dirname(sys.executable), 'squeal')
+    if not os.path.exists(exe):
+        pytest.skip('package not installed in this interpreter')
+    res = subprocess.run([exe, 'modes', '--json', '-p', 'modes.m:=[3]', '-p', 'modes.n:=[1]',
+                          '-p', 'modes.loss_factor:=[0.004]'], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)['modes'][0]['m'] == 3

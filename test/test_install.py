@@ -1,0 +1,90 @@
+"""``colcon build`` of the package, and every executable found the way ``ros2 run`` finds it.
+
+``ros2 run squeal_ros <exe>`` resolves ``<ament prefix of squeal_ros>/lib/squeal_ros/<exe>``;
+this test builds the package with colcon (from PyPI) into a temporary install space,
+looks the prefix up with ament_index_python and starts each executable from there.
+"""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from helpers import ROOT
+
+EXECUTABLES = ['wheel', 'spectrum', 'controller', 'demo']
+
+
+@pytest.fixture(scope='module')
+def install_space(tmp_path_factory):
+    colcon = os.path.join(os.path.dirname(sys.executable), 'colcon')
+    if not os.path.exists(colcon):
+        pytest.fail('colcon is not installed in the test environment (requirements.txt)')
+    base = tmp_path_factory.mktemp('colcon')
+    res = subprocess.run([colcon, '--log-base', str(base / 'log'), 'build', '--base-paths', ROOT,
+                          '--build-base', str(base / 'build'),
+                          '--install-base', str(base / 'install')],
+                         capture_output=True, text=True, timeout=600, cwd=base)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    return base / 'install'
+
+
+def _env(install):
+    env = dict(os.environ)
+    prefix = str(install / 'squeal_ros')
+    env['AMENT_PREFIX_PATH'] = prefix + os.pathsep + env.get('AMENT_PREFIX_PATH', '')
+    site = install / 'squeal_ros' / 'lib' / f'python{sys.version_info[0]}.{sys.version_info[1]}' \
+        / 'site-packages'
+    env['PYTHONPATH'] = str(site)          # what sourcing install/setup.sh does
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['ROS_DOMAIN_ID'] = str(90 + os.getpid() % 10)
+    return env
+
+
+def test_ament_index_finds_the_package_and_its_share(install_space, monkeypatch):
+    from ament_index_python.packages import get_package_prefix, get_package_share_directory
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(install_space / 'squeal_ros'))
+    prefix = get_package_prefix('squeal_ros')
+    assert prefix == str(install_space / 'squeal_ros')
+    share = get_package_share_directory('squeal_ros')
+    assert os.path.exists(os.path.join(share, 'package.xml'))
+    assert os.path.exists(os.path.join(share, 'config', 'wheel.yaml'))
+    for exe in EXECUTABLES + ['squeal']:
+        path = os.path.join(prefix, 'lib', 'squeal_ros', exe)
+        assert os.access(path, os.X_OK), exe
+
+
+def test_squeal_cli_runs_from_the_install_space(install_space):
+    exe = install_space / 'squeal_ros' / 'lib' / 'squeal_ros' / 'squeal'
+    res = subprocess.run([str(exe), 'stability', '--json', '--params-file',
+                          str(install_space / 'squeal_ros/share/squeal_ros/config/fig7a.yaml')],
+                         env=_env(install_space), capture_output=True, text=True, timeout=120,
+                         cwd=install_space)
+    assert res.returncode == 0, res.stderr
+    assert '"growth_rate_per_s"' in res.stdout
+
+
+@pytest.mark.parametrize('exe', EXECUTABLES)
+def test_executable_starts_like_ros2_run_and_stops_on_ctrl_c(install_space, exe, monkeypatch):
+    from ament_index_python.packages import get_package_prefix
+    env = _env(install_space)
+    monkeypatch.setenv('AMENT_PREFIX_PATH', env['AMENT_PREFIX_PATH'])
+    path = os.path.join(get_package_prefix('squeal_ros'), 'lib', 'squeal_ros', exe)
+    params = str(install_space / 'squeal_ros/share/squeal_ros/config/wheel.yaml')
+    proc = subprocess.Popen([path, '--ros-args', '--params-file', params], env=env,
+                            cwd=install_space, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        time.sleep(6.0)
+        assert proc.poll() is None, \
+            f'{exe} exited early with {proc.returncode}: {proc.stdout.read()[-3000:]}'
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 0, out[-3000:]
+    assert 'Traceback' not in out, out[-3000:]
