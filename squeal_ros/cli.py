@@ -49,6 +49,12 @@ def _parser() -> argparse.ArgumentParser:
     _add_param_args(p)
     p.add_argument('--method', choices=('discrete', 'continuous'), default='discrete',
                    help='discrete = the iteration at time_step (default); continuous = dt -> 0')
+    p.add_argument('--map', action='store_true',
+                   help='gain-delay stability map of the built-in feedback (feedback.* points)')
+    p.add_argument('--gains', default='0:30000:7', metavar='LO:HI:N',
+                   help='feedback gains for --map [N s/m] (default 0:30000:7)')
+    p.add_argument('--delays', default='0:0.0002:6', metavar='LO:HI:N',
+                   help='feedback delays for --map [s] (default 0:0.0002:6)')
     p = sub.add_parser('simulate', help='run the iteration offline')
     _add_param_args(p)
     p.add_argument('--duration', type=float, required=True, metavar='S',
@@ -95,9 +101,41 @@ def _cmd_modes(args) -> int:
     return 0
 
 
+def _grid(text: str, name: str) -> np.ndarray:
+    try:
+        lo, hi, n = text.split(':')
+        values = np.linspace(float(lo), float(hi), int(n))
+    except ValueError:
+        raise ParameterError(name, f'{text!r} is not LO:HI:N; allowed: e.g. 0:30000:7') from None
+    if not (1 <= len(values) <= 200 and np.all(np.isfinite(values))):
+        raise ParameterError(name, f'{text!r}: allowed: 1 to 200 finite values')
+    return values
+
+
+def _cmd_stability_map(args, model) -> int:
+    from .stability import stability_map
+    gains, delays = _grid(args.gains, '--gains'), _grid(args.delays, '--delays')
+    if np.any(delays < 0):
+        raise ParameterError('--delays', 'allowed: delays >= 0 s')
+    growth, labels = stability_map(model, gains, delays)
+    if args.json:
+        print(json.dumps({'gains_n_s_per_m': gains.tolist(), 'delays_s': delays.tolist(),
+                          'max_growth_rate_per_s': growth.tolist(), 'unstable_mode': labels},
+                         indent=2))
+        return 0
+    print('largest growth rate [1/s] with built-in feedback (rows: gain K [N s/m], '
+          'columns: delay [us]); * = unstable')
+    print(f"{'K':>10} " + ' '.join(f'{d * 1e6:>10.1f}' for d in delays))
+    for K, row in zip(gains, growth):
+        print(f'{K:>10.0f} ' + ' '.join(f"{g:>9.0f}{'*' if g > 0 else ' '}" for g in row))
+    return 0
+
+
 def _cmd_stability(args) -> int:
     from .stability import effective_slope, mode_stability
     model = _model(args)
+    if args.map:
+        return _cmd_stability_map(args, model)
     result = mode_stability(model, method=args.method)
     rows = [{'m': s.m, 'n': s.n, 'frequency_hz': s.frequency_hz,
              'growth_rate_per_s': s.growth_rate_per_s} for s in result]

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .coupling import state_space
 from .kernel import KERNELS
 from .model import Model
 
@@ -26,6 +27,7 @@ class Block:
     velocity : contact velocity v(t_k) [m/s] (eq 4.6).
     friction_force : force at the contact during [t_k, t_k + Δt) [N]: F(v_k) + u_k.
     observer_velocity : velocity at the extra observer points, shape (P, n) [m/s].
+    feedback_force : built-in feedback force at the actuator [N] (zeros when off).
     divergences : sample indices (absolute k) at which the iteration diverged.
     stopped : True when the run ended early under the 'stop' policy.
     """
@@ -36,20 +38,7 @@ class Block:
     observer_velocity: np.ndarray
     divergences: list[int]
     stopped: bool = False
-
-
-def coefficients(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(a, b, c, c_obs) of the recurrence (see :mod:`squeal_ros.kernel`).
-
-    a = e^{-iψΔt}, b = (1 - e^{-iψΔt})/(iψ) from eq 4.5; c = -iψ g from eq 4.6.
-    """
-    psi = model.modes.psi
-    dt = model.time_step
-    a = np.exp(-1j * psi * dt)
-    b = (1 - a) / (1j * psi)
-    c = -1j * psi * model.modes.g
-    c_obs = np.ascontiguousarray(-1j * psi[None, :] * model.modes.g_observers)
-    return a, b, c, c_obs
+    feedback_force: np.ndarray | None = None
 
 
 class Simulator:
@@ -82,21 +71,39 @@ class Simulator:
         Δt stay (a Δt change is refused by the nodes).
         """
         old = getattr(self, 'model', None)
-        J = np.zeros(len(model.modes), complex)
+        ss = state_space(model)
+        J = np.zeros(len(ss.components), complex)
         if keep_state and old is not None:
             old_J = self.J
-            index = {mn: i for i, mn in enumerate(old.modes.labels)}
-            for i, mn in enumerate(model.modes.labels):
-                if mn in index:
-                    J[i] = old_J[index[mn]]
+            index = {(old.modes.labels[j], kind): i
+                     for i, (j, kind) in enumerate(self.state.components)}
+            for i, (j, kind) in enumerate(ss.components):
+                key = (model.modes.labels[j], kind)
+                if key in index:
+                    J[i] = old_J[index[key]]
         self.model = model
+        self.state = ss
         self._Jr, self._Ji = J.real.copy(), J.imag.copy()
-        a, b, c, c_obs = coefficients(model)
         self._coeffs = tuple(np.ascontiguousarray(x) for x in (
-            a.real, a.imag, b.real, b.imag, c.real, c.imag, c_obs.real, c_obs.imag))
-        self._c = c
+            ss.a.real, ss.a.imag, ss.b_contact.real, ss.b_contact.imag,
+            ss.b_actuator.real, ss.b_actuator.imag, ss.c_contact.real, ss.c_contact.imag,
+            ss.c_sensor.real, ss.c_sensor.imag, ss.c_observers.real, ss.c_observers.imag))
         self._law_id = model.friction.law_id
         self._p = model.friction.packed()
+        fb = model.feedback
+        if fb is None:
+            self._fb = np.zeros(9)
+        else:
+            band = fb.band or (1.0, 0.0, 0.0, 0.0, 0.0)
+            self._fb = np.array([1.0, fb.gain, *band, 1.0 if fb.band else 0.0, fb.force_limit])
+        old_ring = getattr(self, '_ring', None)
+        self._ring = np.zeros((fb.delay_samples if fb else 0) + 1)
+        if keep_state and old_ring is not None and len(old_ring) == len(self._ring):
+            self._ring[:] = old_ring
+        else:
+            self._pos = np.zeros(1, dtype=np.int64)
+        if not (keep_state and hasattr(self, '_fz')):
+            self._fz = np.zeros(2)
 
     @property
     def J(self) -> np.ndarray:
@@ -104,13 +111,15 @@ class Simulator:
         return self._Jr + 1j * self._Ji
 
     def reset(self) -> None:
-        """Put the disc back at rest (J = 0), keeping the sample counter."""
+        """Put the disc (and the feedback loop) back at rest, keeping the sample counter."""
         self._Jr[:] = 0
         self._Ji[:] = 0
+        self._ring[:] = 0
+        self._fz[:] = 0
 
     def modal_velocity(self) -> np.ndarray:
-        """Per-mode contribution Re(c_mn J_mn) to the current contact velocity [m/s]."""
-        return (self._c * self.J).real
+        """Per-component contribution Re(c J) to the current contact velocity [m/s]."""
+        return (self.state.c_contact * self.J).real
 
     def advance(self, n: int, crabbing_speed=None, control_force=0.0) -> Block:
         """Advance ``n`` samples.
@@ -131,14 +140,16 @@ class Simulator:
         u = np.ascontiguousarray(u)
         v = np.empty(n)
         F = np.empty(n)
-        vobs = np.empty((self._coeffs[6].shape[0], n))
+        vobs = np.empty((self._coeffs[10].shape[0], n))
+        w = np.empty(n)
         k0 = self.sample
         divergences: list[int] = []
         start = 0
         stopped = False
         while start < n:
             done = self._kernel(self._Jr, self._Ji, *self._coeffs, self._law_id, self._p,
-                                V[start:], u[start:], v[start:], F[start:], vobs[:, start:],
+                                self._fb, self._fz, self._ring, self._pos, V[start:],
+                                u[start:], v[start:], F[start:], w[start:], vobs[:, start:],
                                 self.model.velocity_limit)
             start += done
             if start >= n:
@@ -151,7 +162,7 @@ class Simulator:
                 break
         self.sample = k0 + start
         t = (k0 + np.arange(start)) * self.model.time_step
-        return Block(t, v[:start], F[:start], vobs[:, :start], divergences, stopped)
+        return Block(t, v[:start], F[:start], vobs[:, :start], divergences, stopped, w[:start])
 
 
 def simulate(model: Model, duration: float, kernel: str = 'fast', chunk: int = 1 << 16,
@@ -171,10 +182,10 @@ def simulate(model: Model, duration: float, kernel: str = 'fast', chunk: int = 1
         if blk.stopped:
             break
     if not parts:
-        return Block(np.empty(0), np.empty(0), np.empty(0),
-                     np.empty((len(model.modes.g_observers), 0)), [])
+        parts = [sim.advance(0)]
     return Block(np.concatenate([p.t for p in parts]),
                  np.concatenate([p.velocity for p in parts]),
                  np.concatenate([p.friction_force for p in parts]),
                  np.concatenate([p.observer_velocity for p in parts], axis=1),
-                 [d for p in parts for d in p.divergences], parts[-1].stopped)
+                 [d for p in parts for d in p.divergences], parts[-1].stopped,
+                 np.concatenate([p.feedback_force for p in parts]))

@@ -1,22 +1,27 @@
 """Per-sample loops of the iteration (eqs 4.5-4.6): a numba kernel and its plain oracle.
 
 Both loops run the same recurrence, in the same operation order, on the state
-J_mn = e^{-iψ_mn t} I_mn(t) (eq 4.5 multiplied by e^{-iψ_mn t}, which keeps the
-numbers bounded for long runs), held as real and imaginary parts:
+J = e^{-iψt} I(t) (eq 4.5 multiplied by e^{-iψt}, which keeps the numbers
+bounded for long runs), one entry per modal component (see
+:mod:`squeal_ros.coupling`), held as real and imaginary parts:
 
-    v_k      = Σ Re(c_mn J_mn,k),               c_mn = -iψ_mn g_mn            (4.6)
-    F_k      = F(v_k; V_k) + u_k                (friction + control force)
-    J_mn,k+1 = a_mn J_mn,k + b_mn F_k,          a = e^{-iψΔt}, b = (1 - e^{-iψΔt})/(iψ)  (4.5)
+    v_k     = Σ Re(c_contact J_k)                                   (4.6)
+    F_k     = F(v_k; V_k) + u_k                 friction + external control force
+    y_k     = h(Σ Re(c_sensor J_k)),  w_k = -K y_{k-d}              built-in feedback
+    J_{k+1} = a J_k + b_contact F_k + b_actuator w_k                (4.5)
 
-The velocity sum of the next sample is accumulated while the modes are updated
-(one pass over the modes per sample).  Each loop returns the number of samples
-done; it stops early, before sample k, when |v_k| exceeds ``v_limit`` or is not
-finite (the caller applies the divergence policy).
+h is an optional biquad band-pass, d a delay in samples (ring buffer), and w is
+clipped to ±limit when a limit is set.  The velocity sums of the next sample are
+accumulated while the components are updated (one pass per sample).  Each loop
+returns the number of samples done; it stops early, before sample k, when |v_k|
+exceeds ``v_limit`` or is not finite (the caller applies the divergence policy).
 
-Arguments: Jr, Ji (state, updated in place), ar, ai, br, bi, cr, ci (coefficients,
-length N), co_r, co_i (observer coefficients, shape (P, N)), law, p (friction law
-id and coefficients), V, u (per-sample crabbing speed and control force),
-v_out, F_out, vobs_out (outputs), v_limit.
+Arguments: Jr, Ji (state, in place); ar, ai, bcr, bci, bar, bai, ccr, cci, csr, csi
+(per-component coefficients: a, b_contact, b_actuator, c_contact, c_sensor);
+cor, coi (observers, (P, M)); law, p (friction); fb = [on, K, b0, b1, b2, a1, a2,
+band on, limit]; fz = [z1, z2] (biquad state, in place); ring (delay line, length
+d + 1, in place); pos (int array [write index], in place); V, u (per sample);
+v_out, F_out, w_out, vobs_out (outputs); v_limit.
 """
 from __future__ import annotations
 
@@ -27,18 +32,42 @@ from .friction import friction_force
 _friction_jit = numba.njit(cache=True)(friction_force)
 
 
-def advance_reference(Jr, Ji, ar, ai, br, bi, cr, ci, co_r, co_i, law, p, V, u,
-                      v_out, F_out, vobs_out, v_limit):
+def _feedback_force(fb, fz, ring, pos, y):
+    """Filter y, push it into the delay line, return w = -K y_{k-d} (clipped)."""
+    if fb[7] != 0.0:
+        yf = fb[2] * y + fz[0]
+        fz[0] = fb[3] * y - fb[5] * yf + fz[1]
+        fz[1] = fb[4] * y - fb[6] * yf
+    else:
+        yf = y
+    L = ring.shape[0]
+    p = pos[0]
+    ring[p] = yf
+    w = -fb[1] * ring[(p + 1) % L]
+    pos[0] = (p + 1) % L
+    if fb[8] > 0.0:
+        w = max(-fb[8], min(fb[8], w))
+    return w
+
+
+_feedback_jit = numba.njit(cache=True)(_feedback_force)
+
+
+def advance_reference(Jr, Ji, ar, ai, bcr, bci, bar, bai, ccr, cci, csr, csi, cor, coi, law, p,
+                      fb, fz, ring, pos, V, u, v_out, F_out, w_out, vobs_out, v_limit):
     """Plain-Python oracle of :func:`advance_fast` (same arguments, same results)."""
-    N, P = len(Jr), co_r.shape[0]
-    jr, ji = [float(x) for x in Jr], [float(x) for x in Ji]
-    ar, ai, br, bi = ([float(x) for x in y] for y in (ar, ai, br, bi))
-    cr, ci = [float(x) for x in cr], [float(x) for x in ci]
-    orr, oii = co_r.tolist(), co_i.tolist()
+    N, P = len(Jr), cor.shape[0]
+    jr, ji = Jr.tolist(), Ji.tolist()
+    ar, ai, bcr, bci, bar, bai = (x.tolist() for x in (ar, ai, bcr, bci, bar, bai))
+    ccr, cci, csr, csi = (x.tolist() for x in (ccr, cci, csr, csi))
+    orr, oii = cor.tolist(), coi.tolist()
     pl = [float(x) for x in p]
+    on = fb[0] != 0.0
     s = 0.0
+    ys = 0.0
     for j in range(N):
-        s += cr[j] * jr[j] - ci[j] * ji[j]
+        s += ccr[j] * jr[j] - cci[j] * ji[j]
+        ys += csr[j] * jr[j] - csi[j] * ji[j]
     done = len(v_out)
     for k in range(len(v_out)):
         if not abs(s) <= v_limit:
@@ -50,46 +79,66 @@ def advance_reference(Jr, Ji, ar, ai, br, bi, cr, ci, co_r, co_i, law, p, V, u,
                 so += orr[q][j] * jr[j] - oii[q][j] * ji[j]
             vobs_out[q, k] = so
         f = friction_force(law, s, float(V[k]), pl) + float(u[k])
+        w = _feedback_force(fb, fz, ring, pos, ys) if on else 0.0
         v_out[k] = s
         F_out[k] = f
+        w_out[k] = w
         s = 0.0
+        ys = 0.0
         for j in range(N):
-            xr = ar[j] * jr[j] - ai[j] * ji[j] + br[j] * f
-            xi = ai[j] * jr[j] + ar[j] * ji[j] + bi[j] * f
+            xr = ar[j] * jr[j] - ai[j] * ji[j] + bcr[j] * f + bar[j] * w
+            xi = ai[j] * jr[j] + ar[j] * ji[j] + bci[j] * f + bai[j] * w
             jr[j] = xr
             ji[j] = xi
-            s += cr[j] * xr - ci[j] * xi
+            s += ccr[j] * xr - cci[j] * xi
+            ys += csr[j] * xr - csi[j] * xi
     Jr[:] = jr
     Ji[:] = ji
     return done
 
 
 @numba.njit(cache=True)
-def advance_fast(Jr, Ji, ar, ai, br, bi, cr, ci, co_r, co_i, law, p, V, u,
-                 v_out, F_out, vobs_out, v_limit):
-    """Compiled per-sample loop; updates Jr, Ji in place; returns samples done."""
-    N, P = Jr.shape[0], co_r.shape[0]
+def advance_fast(Jr, Ji, ar, ai, bcr, bci, bar, bai, ccr, cci, csr, csi, cor, coi, law, p,
+                 fb, fz, ring, pos, V, u, v_out, F_out, w_out, vobs_out, v_limit):
+    """Compiled per-sample loop; updates the state in place; returns samples done."""
+    N, P = Jr.shape[0], cor.shape[0]
+    on = fb[0] != 0.0
     s = 0.0
+    ys = 0.0
     for j in range(N):
-        s += cr[j] * Jr[j] - ci[j] * Ji[j]
+        s += ccr[j] * Jr[j] - cci[j] * Ji[j]
+        ys += csr[j] * Jr[j] - csi[j] * Ji[j]
     for k in range(v_out.shape[0]):
         if not abs(s) <= v_limit:
             return k
         for q in range(P):
             so = 0.0
             for j in range(N):
-                so += co_r[q, j] * Jr[j] - co_i[q, j] * Ji[j]
+                so += cor[q, j] * Jr[j] - coi[q, j] * Ji[j]
             vobs_out[q, k] = so
         f = _friction_jit(law, s, V[k], p) + u[k]
         v_out[k] = s
         F_out[k] = f
         s = 0.0
-        for j in range(N):
-            xr = ar[j] * Jr[j] - ai[j] * Ji[j] + br[j] * f
-            xi = ai[j] * Jr[j] + ar[j] * Ji[j] + bi[j] * f
-            Jr[j] = xr
-            Ji[j] = xi
-            s += cr[j] * xr - ci[j] * xi
+        if on:
+            w = _feedback_jit(fb, fz, ring, pos, ys)
+            w_out[k] = w
+            ys = 0.0
+            for j in range(N):
+                xr = ar[j] * Jr[j] - ai[j] * Ji[j] + bcr[j] * f + bar[j] * w
+                xi = ai[j] * Jr[j] + ar[j] * Ji[j] + bci[j] * f + bai[j] * w
+                Jr[j] = xr
+                Ji[j] = xi
+                s += ccr[j] * xr - cci[j] * xi
+                ys += csr[j] * xr - csi[j] * xi
+        else:
+            w_out[k] = 0.0
+            for j in range(N):
+                xr = ar[j] * Jr[j] - ai[j] * Ji[j] + bcr[j] * f
+                xi = ai[j] * Jr[j] + ar[j] * Ji[j] + bci[j] * f
+                Jr[j] = xr
+                Ji[j] = xi
+                s += ccr[j] * xr - cci[j] * xi
     return v_out.shape[0]
 
 

@@ -26,8 +26,10 @@ class ModalSet:
     frequency_hz : f_mn [Hz].
     loss_factor : η_mn; ψ_mn = 2π f_mn (1 - i η_mn) (Section 5.2).
     g : g_mn(r', φ'; r', φ'), contact to contact, complex (normalisation as chosen).
-    g_observers : g_mn(r_p, φ_p; r', φ'), shape (P, N), for extra observer points.
     normalisation : 'paper', 'point_mobility' or 'table' (as given).
+    contact : (r', φ') [m, rad].
+    observers : (P, 2) array of observer points (r, φ).
+    disc_modes : the :class:`~squeal_ros.disc.DiscMode` of each mode ('disc' source), else None.
     """
 
     m: np.ndarray
@@ -35,8 +37,34 @@ class ModalSet:
     frequency_hz: np.ndarray
     loss_factor: np.ndarray
     g: np.ndarray
-    g_observers: np.ndarray
     normalisation: str
+    contact: tuple[float, float] = (0.0, 0.0)
+    observers: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    disc_modes: tuple | None = None
+
+    def shape(self, r: float, phi: float, name: str = 'point') -> tuple[np.ndarray, np.ndarray]:
+        """Mode shapes at (r, φ) relative to the contact, one value per mode.
+
+        Returns (s_cos, s_sin) = R_mn(r)/R_mn(r') · (cos m(φ-φ'), sin m(φ-φ')), so that
+        g_mn(x; x') = g_mn · [s_cos(x) s_cos(x') + s_sin(x) s_sin(x')] for any two points
+        (the cos m(φ-φ') of eq 3.7 split over the two degenerate mode shapes).  The
+        contact itself has (1, 0).  A 'table' modal set knows only the contact.
+        """
+        r_c, phi_c = self.contact
+        if self.disc_modes is None:
+            if np.isclose(r, r_c) and np.isclose(np.cos(phi - phi_c), 1.0):
+                return np.ones(len(self)), np.zeros(len(self))
+            raise ParameterError(name, "points away from the contact need modes.source 'disc' "
+                                 '(a table gives g at the contact only); allowed: the contact')
+        ratio = np.array([md.radial(r) / md.radial(r_c) for md in self.disc_modes])
+        angle = self.m * (phi - phi_c)
+        return ratio * np.cos(angle), ratio * np.sin(angle)
+
+    @property
+    def g_observers(self) -> np.ndarray:
+        """g_mn(r_p, φ_p; r', φ'), shape (P, N), for the observer points."""
+        rows = [self.g * self.shape(r, p)[0] for r, p in self.observers]
+        return np.array(rows, dtype=complex).reshape(len(self.observers), len(self))
 
     @property
     def psi(self) -> np.ndarray:
@@ -53,6 +81,32 @@ class ModalSet:
 
 
 @dataclass(frozen=True)
+class Feedback:
+    """Built-in velocity feedback u_k = -K h(v_sensor)_{k-d} at the actuator point.
+
+    ``band`` is the RBJ band-pass biquad (b0, b1, b2, a1, a2) with unit peak gain at
+    ``band_center_hz``, or None for h = 1.  ``delay_samples`` d = round(τ/Δt).
+    """
+
+    gain: float
+    delay_samples: int
+    sensor: tuple[float, float]
+    actuator: tuple[float, float]
+    band_center_hz: float
+    band_q: float
+    force_limit: float
+    band: tuple[float, float, float, float, float] | None
+
+
+def bandpass_biquad(center_hz: float, q: float, dt: float) -> tuple[float, ...]:
+    """(b0, b1, b2, a1, a2) of the RBJ constant-peak-gain band-pass, normalised by a0."""
+    w0 = 2 * np.pi * center_hz * dt
+    alpha = np.sin(w0) / (2 * q)
+    a0 = 1 + alpha
+    return (alpha / a0, 0.0, -alpha / a0, -2 * np.cos(w0) / a0, (1 - alpha) / a0)
+
+
+@dataclass(frozen=True)
 class Model:
     """Everything the iteration needs; built by :func:`build_model`."""
 
@@ -64,6 +118,7 @@ class Model:
     divergence_policy: str
     params: dict[str, Any] = field(repr=False)
     disc: disc_mod.Disc | None = None
+    feedback: Feedback | None = None
 
     @property
     def sample_rate(self) -> float:
@@ -145,16 +200,21 @@ def build_modal_set(values: dict[str, Any]) -> tuple[ModalSet, disc_mod.Disc]:
         if r_obs.size:
             raise ParameterError('observers.radius', "observer points need modes.source "
                                  "'disc' (a table gives g at the contact only); allowed: []")
-        return ModalSet(m, n, freq, eta, g, np.zeros((0, count), complex), 'table'), disc
+        return ModalSet(m, n, freq, eta, g, 'table', (r_c, phi_c)), disc
     norm = values['modes.normalisation']
     modes = _cached_disc_modes(disc, list(zip(m.tolist(), n.tolist())))
+    scale = max(np.max(np.abs(md.radial(np.linspace(disc.inner_radius, disc.outer_radius, 200))))
+                for md in modes)
+    for md in modes:
+        if abs(md.radial(r_c)) < 1e-9 * scale:
+            raise ParameterError('contact.radius', f'{r_c:g} m lies on a nodal circle of mode '
+                                 f'({md.m}, {md.n}), which the contact then cannot drive; '
+                                 'allowed: radii off the nodal circles')
     freq = np.array([md.frequency_hz for md in modes])
     g = np.array([disc_mod.green_amplitude(disc, md, r_c, phi_c, r_c, phi_c, norm)
                   for md in modes])
-    g_obs = np.array([[disc_mod.green_amplitude(disc, md, rp, pp, r_c, phi_c, norm)
-                       for md in modes] for rp, pp in zip(r_obs, phi_obs)],
-                     dtype=complex).reshape(r_obs.size, count)
-    return ModalSet(m, n, freq, eta, g, g_obs, norm), disc
+    observers = np.column_stack([r_obs, phi_obs]).reshape(-1, 2)
+    return ModalSet(m, n, freq, eta, g, norm, (r_c, phi_c), observers, tuple(modes)), disc
 
 
 def build_model(values: dict[str, Any] | None = None) -> Model:
@@ -176,4 +236,28 @@ def build_model(values: dict[str, Any] | None = None) -> Model:
                              '(Delta t < 1/(2 f_max))')
     law = law_from_params(full)
     return Model(modes, law, dt, full['crabbing_speed'], full['velocity_limit'],
-                 full['divergence_policy'], full, disc)
+                 full['divergence_policy'], full, disc, _feedback_from(full, modes, disc))
+
+
+def _feedback_from(values: dict[str, Any], modes: ModalSet, disc: disc_mod.Disc
+                   ) -> Feedback | None:
+    if not values['feedback.enabled']:
+        return None
+    dt = values['time_step']
+    points = {}
+    for role in ('sensor', 'actuator'):
+        r = values[f'feedback.{role}_radius'] or disc.outer_radius
+        if not disc.inner_radius < r <= disc.outer_radius:
+            raise ParameterError(f'feedback.{role}_radius', f'{r:g} m is not on the disc; '
+                                 f'allowed: ({disc.inner_radius:g}, {disc.outer_radius:g}] m '
+                                 'or 0 (rim)')
+        points[role] = (r, values[f'feedback.{role}_angle'])
+        modes.shape(*points[role], name=f'feedback.{role}_radius')   # refuses if unknown
+    center = values['feedback.band_center']
+    if center >= 0.5 / dt:
+        raise ParameterError('feedback.band_center', f'{center:g} Hz is above the Nyquist '
+                             f'frequency; allowed: [0, {0.5 / dt:.0f}) Hz')
+    band = bandpass_biquad(center, values['feedback.band_q'], dt) if center > 0 else None
+    return Feedback(values['feedback.gain'], int(round(values['feedback.delay'] / dt)),
+                    points['sensor'], points['actuator'], center, values['feedback.band_q'],
+                    values['feedback.force_limit'], band)

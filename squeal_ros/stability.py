@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 from scipy import optimize
 
-from .iteration import coefficients
+from .coupling import state_space
 from .model import Model, build_model
 
 
@@ -47,23 +47,63 @@ def effective_slope(model: Model, velocity: float = 0.0) -> float:
 
 def system_matrix(model: Model, slope: float | None = None, method: str = 'discrete'
                   ) -> np.ndarray:
-    """Real 2N×2N matrix of the linearised iteration (discrete) or ODE (continuous)."""
+    """Real matrix of the linearised iteration (discrete) or ODE (continuous).
+
+    The discrete state is [Re J, Im J] of every component (:mod:`squeal_ros.coupling`)
+    followed, when built-in feedback is on, by the delay line y_{k-1} … y_{k-d} and
+    the band-pass state (z1, z2).  The continuous form exists without feedback only.
+    """
     gamma = effective_slope(model) if slope is None else slope
-    a, b, c, _ = coefficients(model)
-    N = len(a)
-    w = np.concatenate([c.real, -c.imag])            # Re(c·J) = w · [Re J; Im J]
-    if method == 'discrete':
-        base = np.block([[np.diag(a.real), -np.diag(a.imag)],
-                         [np.diag(a.imag), np.diag(a.real)]])
-        drive = np.concatenate([b.real, b.imag])
-    elif method == 'continuous':
-        rot = -1j * model.modes.psi
+    ss = state_space(model)
+    M = len(ss.components)
+    w_contact = np.concatenate([ss.c_contact.real, -ss.c_contact.imag])
+    if method == 'continuous':
+        if model.feedback is not None:
+            raise ValueError("method 'continuous' does not model the feedback delay; "
+                             "use 'discrete'")
+        rot = -1j * model.modes.psi[[j for j, _ in ss.components]]
         base = np.block([[np.diag(rot.real), -np.diag(rot.imag)],
                          [np.diag(rot.imag), np.diag(rot.real)]])
-        drive = np.concatenate([np.ones(N), np.zeros(N)])
-    else:
+        drive = np.concatenate([np.ones(M), np.zeros(M)])   # contact shape: cos = 1
+        return base + gamma * np.outer(drive, w_contact)
+    if method != 'discrete':
         raise ValueError(f"method must be 'discrete' or 'continuous', got {method!r}")
-    return base + gamma * np.outer(drive, w)
+    fb = model.feedback
+    d = fb.delay_samples if fb else 0
+    nz = 2 if (fb and fb.band) else 0
+    S = 2 * M + (d + nz if fb else 0)
+    A = np.zeros((S, S))
+    a = ss.a
+    A[:M, :M], A[:M, M:2 * M] = np.diag(a.real), -np.diag(a.imag)
+    A[M:2 * M, :M], A[M:2 * M, M:2 * M] = np.diag(a.imag), np.diag(a.real)
+    A[:2 * M, :2 * M] += gamma * np.outer(np.concatenate([ss.b_contact.real,
+                                                          ss.b_contact.imag]), w_contact)
+    if fb is None:
+        return A
+    # sensor output y_raw = w_sensor · x ; filtered yf = b0 y_raw + z1 (or y_raw)
+    w_sensor = np.zeros(S)
+    w_sensor[:2 * M] = np.concatenate([ss.c_sensor.real, -ss.c_sensor.imag])
+    z0 = 2 * M + d
+    if fb.band:
+        b0, b1, b2, a1, a2 = fb.band
+        yf = b0 * w_sensor
+        yf[z0] += 1.0
+        A[z0] = b1 * w_sensor - a1 * yf
+        A[z0, z0 + 1] += 1.0
+        A[z0 + 1] = b2 * w_sensor - a2 * yf
+    else:
+        yf = w_sensor
+    if d == 0:
+        delayed = yf
+    else:
+        delayed = np.zeros(S)
+        delayed[2 * M + d - 1] = 1.0
+        A[2 * M] = yf                                    # y_{k} enters the line
+        for i in range(1, d):
+            A[2 * M + i, 2 * M + i - 1] = 1.0
+    force = -fb.gain * delayed                           # w_k as a row over the state
+    A[:2 * M] += np.outer(np.concatenate([ss.b_actuator.real, ss.b_actuator.imag]), force)
+    return A
 
 
 def mode_stability(model: Model, slope: float | None = None, method: str = 'discrete'
@@ -74,30 +114,69 @@ def mode_stability(model: Model, slope: float | None = None, method: str = 'disc
     ----------
     model : the model (its friction law supplies γ_eff unless ``slope`` is given).
     slope : override γ_eff [N·s/m].
-    method : 'discrete' (exactly what the iteration does at the model's Δt) or
-        'continuous' (the Δt → 0 limit).
+    method : 'discrete' (exactly what the iteration does at the model's Δt, feedback
+        included) or 'continuous' (the Δt → 0 limit, no feedback).
+
+    Eigenvalues are matched to modal components by least total distance of
+    s = ln(λ)/Δt to the uncoupled -iψ_mn (Hungarian assignment); the eigenvalues
+    of the delay line and filter stay unmatched.  With sin components (an actuator
+    off the contact's diameter) a mode reports its less stable component.
     """
     lam = np.linalg.eigvals(system_matrix(model, slope, method))
     dt = model.time_step
     if method == 'discrete':
-        freq = np.angle(lam) / (2 * np.pi * dt)
-        growth = np.log(np.abs(lam)) / dt
+        s = np.log(np.where(np.abs(lam) > 1e-300, lam, 1e-300)) / dt
     else:
-        freq = lam.imag / (2 * np.pi)
-        growth = lam.real
-    # ψ = ω(1 - iη) rotates J as e^{-iωt}: the physical roots have negative angle
-    keep = freq < 0
-    freq, growth = -freq[keep], growth[keep]
-    free = model.modes.frequency_hz
-    order_modes = np.argsort(free)
-    order_roots = np.argsort(freq)
-    if len(order_roots) != len(free):
+        s = lam
+    s = s[s.imag < 0]                # J rotates as e^{-iωt}: one root of each conjugate pair
+    comps = state_space(model).components
+    target = -1j * model.modes.psi[[j for j, _ in comps]]
+    if len(s) < len(comps):
         raise RuntimeError('eigenvalues do not pair with modes (a mode is overdamped)')
-    out: list[ModeStability | None] = [None] * len(free)
-    for i_mode, i_root in zip(order_modes, order_roots):
-        out[i_mode] = ModeStability(int(model.modes.m[i_mode]), int(model.modes.n[i_mode]),
-                                    float(freq[i_root]), float(growth[i_root]))
+    cost = np.abs(s[None, :] - target[:, None])
+    rows, cols = optimize.linear_sum_assignment(cost)
+    out: list[ModeStability | None] = [None] * len(model.modes)
+    for r, c in zip(rows, cols):
+        j = comps[r][0]
+        cand = ModeStability(int(model.modes.m[j]), int(model.modes.n[j]),
+                             float(-s[c].imag / (2 * np.pi)), float(s[c].real))
+        if out[j] is None or cand.growth_rate_per_s > out[j].growth_rate_per_s:
+            out[j] = cand
     return out  # type: ignore[return-value]
+
+
+def max_growth_rate(model: Model) -> float:
+    """Largest growth rate [1/s] over every eigenvalue of the discrete system.
+
+    Unlike :func:`mode_stability` this includes roots that belong to no mode (a
+    feedback loop with delay can create its own unstable oscillation).
+    """
+    lam = np.linalg.eigvals(system_matrix(model))
+    lam = lam[np.abs(lam) > 1e-300]
+    return float(np.max(np.log(np.abs(lam))) / model.time_step)
+
+
+def stability_map(model: Model, gains, delays) -> tuple[np.ndarray, list[list[str]]]:
+    """Largest growth rate [1/s] for each (feedback gain, delay) pair, and what grows.
+
+    Uses the model's sensor, actuator and band-pass (``feedback.*``) with
+    ``feedback.enabled`` forced on.  Returns (growth[i_gain, i_delay], labels) where a
+    label is the most unstable mode '(m,n)' or 'loop' for a root of no mode.
+    """
+    growth = np.empty((len(gains), len(delays)))
+    labels: list[list[str]] = []
+    base = dict(model.params, **{'feedback.enabled': True})
+    for i, K in enumerate(gains):
+        row = []
+        for j, tau in enumerate(delays):
+            m = build_model(dict(base, **{'feedback.gain': float(K),
+                                          'feedback.delay': float(tau)}))
+            growth[i, j] = max_growth_rate(m)
+            worst = max(mode_stability(m), key=lambda x: x.growth_rate_per_s)
+            near = abs(worst.growth_rate_per_s - growth[i, j]) <= 1e-6 * max(1.0, abs(growth[i, j]))
+            row.append(f'({worst.m},{worst.n})' if near else 'loop')
+        labels.append(row)
+    return growth, labels
 
 
 def _growth_of(mode: tuple[int, int], builder: Callable[[float], Model], x: float,
