@@ -42,7 +42,7 @@ from dataclasses import asdict, dataclass
 from typing import Any, NamedTuple, Sequence
 
 import numpy as np
-from scipy import signal
+from scipy import fft, signal
 
 #: Reference velocity of velocity levels [m/s] (ISO 1683).
 V_REF = 1e-9
@@ -468,7 +468,7 @@ def tonal_prominence(f: Any, psd: Any, peak_freq: float, *, reference: str = 'me
     k = third_octave_index(peak_freq)
     x = np.array([k - 1, k, k + 1])
     lo, hi = third_octave_edges(x)
-    inside = (lo >= min(f[0], 0.0)) & (hi <= f[-1] * (1 + 1e-12))
+    inside = (lo >= f[0]) & (hi <= f[-1] * (1 + 1e-12))
     if not inside[1]:
         raise ValueError(f'the one-third-octave band of {peak_freq:g} Hz '
                          f'({lo[1]:.4g}-{hi[1]:.4g} Hz) is not inside the spectrum')
@@ -723,15 +723,14 @@ def spectrogram(t: Any, x: Any, *, segment_duration: float = 0.005, overlap: flo
 
 # --------------------------------------------------------------------------- envelopes, fits
 
-def band_envelope(x: Any, fs: float, centre_hz: float, relative_bandwidth: float = 0.2,
-                  order: int = 4) -> np.ndarray:
-    """Hilbert envelope of the component of ``x`` near ``centre_hz``.
+def band_component(x: Any, fs: float, centre_hz: float, relative_bandwidth: float = 0.2,
+                   order: int = 4) -> np.ndarray:
+    """The component of ``x`` near ``centre_hz``: zero-phase Butterworth band-pass.
 
-    ``x`` is band-passed with a zero-phase Butterworth filter
-    (:func:`scipy.signal.sosfiltfilt`, ``order`` per pass) from
-    centre·(1 - B/2) to centre·(1 + B/2), B = ``relative_bandwidth``, and the
-    envelope is |x_b + i H{x_b}| (:func:`scipy.signal.hilbert`).  Both steps
-    are least accurate within a few periods of the ends.
+    Pass band centre·(1 - B/2) … centre·(1 + B/2), B = ``relative_bandwidth``,
+    filtered forwards and backwards (:func:`scipy.signal.sosfiltfilt`, odd
+    extension by 8/bandwidth seconds at both ends), so the response is |H|² of
+    an ``order``-th order Butterworth band-pass, without phase shift.
 
     Parameters
     ----------
@@ -740,7 +739,7 @@ def band_envelope(x: Any, fs: float, centre_hz: float, relative_bandwidth: float
     fs : float
         Sample rate [Hz].
     centre_hz : float
-        Centre frequency [Hz], below fs/2 / (1 + B/2).
+        Centre frequency [Hz]; the upper band edge must lie below fs/2.
     relative_bandwidth : float
         Pass band width relative to the centre, in (0, 1).
     order : int
@@ -749,22 +748,43 @@ def band_envelope(x: Any, fs: float, centre_hz: float, relative_bandwidth: float
     Returns
     -------
     ndarray
-        Envelope [unit of x], same length as ``x``.
+        Band-passed signal [unit of x], same length as ``x``.
     """
     x = _as_signal('x', x, min_length=64)
     fs = _positive('fs', fs)
     centre_hz = _positive('centre_hz', centre_hz)
     b = _fraction('relative_bandwidth', relative_bandwidth, allow_zero=False)
-    if not isinstance(order, (int, np.integer)) or not 1 <= order <= 10:
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) \
+            or not 1 <= order <= 10:
         raise ValueError(f'order must be an integer in 1 … 10, got {order!r}')
     lo, hi = centre_hz * (1 - b / 2), centre_hz * (1 + b / 2)
     if hi >= fs / 2:
         raise ValueError(f'band {lo:.4g}-{hi:.4g} Hz reaches the Nyquist frequency '
                          f'{fs / 2:.4g} Hz')
     sos = signal.butter(order, [lo, hi], btype='bandpass', fs=fs, output='sos')
-    padlen = min(x.size - 1, 3 * (2 * len(sos) + 1))
-    filtered = signal.sosfiltfilt(sos, x, padlen=padlen)
-    return np.abs(signal.hilbert(filtered))
+    # odd extension continues a tone smoothly; make it long enough (8/bandwidth) for
+    # the filter's start-up transient to die out inside the padding, not in the data
+    padlen = min(x.size - 1, max(3 * (2 * len(sos) + 1), int(math.ceil(8 * fs / (hi - lo)))))
+    return signal.sosfiltfilt(sos, x, padlen=padlen)
+
+
+def hilbert_envelope(x: Any) -> np.ndarray:
+    """|x + i H{x}|, the envelope of a narrow-band signal (:func:`scipy.signal.hilbert`).
+
+    The FFT is zero-padded to twice the length, so the end of the record does
+    not wrap round onto its start; the envelope is still least accurate within
+    a few periods of either end (truncation).
+    """
+    x = _as_signal('x', x, min_length=2)
+    n_fft = fft.next_fast_len(2 * x.size)
+    return np.abs(signal.hilbert(x, n_fft)[:x.size])
+
+
+def band_envelope(x: Any, fs: float, centre_hz: float, relative_bandwidth: float = 0.2,
+                  order: int = 4) -> np.ndarray:
+    """Hilbert envelope [unit of x] of the component of ``x`` near ``centre_hz``:
+    :func:`hilbert_envelope` of :func:`band_component` (same parameters)."""
+    return hilbert_envelope(band_component(x, fs, centre_hz, relative_bandwidth, order))
 
 
 def fit_growth_rate(t: Any, envelope: Any, reference: float, *, low_fraction: float = 0.01,
@@ -854,8 +874,8 @@ class RunVerdict:
     growth_rate_per_s : exponential growth rate of that envelope over the growth
         stage [1/s] (:func:`fit_growth_rate`); None when there is no growth stage.
     growth_window_s : (start, end) of the growth fit [s], or None.
-    final_amplitude : median envelope of the dominant component over the final
-        window [m/s].
+    final_amplitude : amplitude √2 · rms of the dominant (band-passed) component
+        over the final window [m/s] - the limit-cycle amplitude of that component.
     peak_velocity : max |v| over the final window [m/s].
     mean_friction_force : mean friction force over the final window [N], or None.
     final_window_s : (start, end) of the final window [s].
@@ -910,11 +930,14 @@ def analyze_run(t: Any, velocity: Any, friction_force: Any = None, modes: Any = 
        (:func:`tonal_prominence`, mean of adjacent bands).  ``squeal`` is
        prominence >= ``prominence_threshold_db`` and level >= ``min_level_db``.
     2. *Envelope*: Hilbert envelope of the velocity band-passed around the
-       dominant frequency (:func:`band_envelope`); the final amplitude is its
-       median over the final window.
+       dominant frequency (:func:`band_component`, :func:`hilbert_envelope`);
+       the final amplitude is √2 times the rms of that component over the final
+       window.
     3. *Onset*: first time the envelope reaches ``onset_fraction`` of the final
        amplitude (:func:`onset_time`), i.e. the end of the growth stage and the
-       approach to the limit cycle.
+       approach to the limit cycle.  (For a run that grows without bound, e.g.
+       the linear law, there is no limit cycle and the onset merely marks half
+       the mean amplitude of the final window.)
     4. *Growth rate*: least-squares slope of ln(envelope) over the growth stage,
        from the last time it was below ``growth_fractions[0]`` to the first
        time it reached ``growth_fractions[1]`` of the largest envelope value
@@ -965,8 +988,9 @@ def analyze_run(t: Any, velocity: Any, friction_force: Any = None, modes: Any = 
     mode = None
     if modes is not None:
         mode = match_mode(frame.frequency_hz, modes.frequency_hz, modes.labels, mode_tolerance)
-    env = band_envelope(v, fs, frame.frequency_hz, relative_bandwidth)
-    final_amplitude = float(np.median(env[final]))
+    component = band_component(v, fs, frame.frequency_hz, relative_bandwidth)
+    env = hilbert_envelope(component)
+    final_amplitude = math.sqrt(2.0 * float(np.mean(component[final] ** 2)))
     onset = math.nan
     growth, g_start, g_end = math.nan, math.nan, math.nan
     if squeal and final_amplitude > 0:

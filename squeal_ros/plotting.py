@@ -31,42 +31,90 @@ def _min_max_decimate(t: np.ndarray, y: np.ndarray, max_points: int = 8000
     return tt, yy
 
 
-def _time_axis(ax, t, velocity, friction_force, verdict) -> None:
-    tv, vv = _min_max_decimate(t, velocity * 1e6)
-    ax.plot(tv, vv, color='tab:blue', lw=0.6, label='velocity v')
-    ax.set_xlabel('time t [s]')
-    ax.set_ylabel('contact velocity v [µm/s]', color='tab:blue')
-    ax.set_xlim(t[0], t[-1])
-    if friction_force is not None:
-        twin = ax.twinx()
-        tf, ff = _min_max_decimate(t, np.asarray(friction_force, float))
-        twin.plot(tf, ff, color='tab:red', lw=0.6, ls='--', alpha=0.8, label='friction force F')
-        twin.set_ylabel('friction force F [N]', color='tab:red')
+def _bucket_min_max(t: np.ndarray, y: np.ndarray, buckets: int = 2000
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bucket mid times with the min and max of ``y`` in each bucket."""
+    size = max(1, int(np.ceil(y.size / buckets)))
+    count = max(1, y.size // size)
+    yb = y[:count * size].reshape(count, size)
+    return t[:count * size].reshape(count, size).mean(axis=1), yb.min(axis=1), yb.max(axis=1)
+
+
+def _velocity_unit(velocity: np.ndarray) -> tuple[float, str]:
+    """Scale factor and unit that keep the velocity axis numbers readable."""
+    peak = float(np.max(np.abs(velocity))) if velocity.size else 0.0
+    if peak < 1e-3:
+        return 1e6, 'µm/s'
+    if peak < 1.0:
+        return 1e3, 'mm/s'
+    return 1.0, 'm/s'
+
+
+def _force_twin(ax):
+    """Twin axis for the force, drawn beneath the velocity."""
+    twin = ax.twinx()
+    twin.set_zorder(ax.get_zorder() - 1)
+    ax.patch.set_visible(False)
+    return twin
+
+
+def _mark_onset(ax, verdict) -> None:
     if verdict is not None and verdict.onset_time_s is not None:
         ax.axvline(verdict.onset_time_s, color='k', lw=0.8, ls=':')
-        ax.annotate(f' onset {verdict.onset_time_s * 1e3:.1f} ms', (verdict.onset_time_s, 1),
-                    xycoords=('data', 'axes fraction'), va='top', fontsize=8)
-    ax.set_title('Contact velocity (solid) and friction force (dashed)', fontsize=10)
+        ax.annotate(f' onset {verdict.onset_time_s * 1e3:.1f} ms', (verdict.onset_time_s, 0.5),
+                    xycoords=('data', 'axes fraction'), va='center', fontsize=8,
+                    bbox=dict(boxstyle='round,pad=0.2', fc='white', ec='none', alpha=0.8))
 
 
-def _zoom_axis(ax, t, velocity, friction_force, periods: float, frequency_hz: float) -> None:
-    span = periods / frequency_hz if frequency_hz > 0 else 0.002
-    keep = t >= t[-1] - span
-    ax.plot(t[keep] * 1e3, velocity[keep] * 1e6, color='tab:blue', lw=1.0)
-    ax.set_xlabel('time t [ms]')
-    ax.set_ylabel('v [µm/s]', color='tab:blue')
-    ax.set_xlim(t[keep][0] * 1e3, t[-1] * 1e3)
+def _overview_axis(ax, t, velocity, friction_force, verdict) -> None:
+    """Whole run: the range of v and F in each time bucket (dense oscillation as a band)."""
+    scale, unit = _velocity_unit(velocity)
+    tb, lo, hi = _bucket_min_max(t, velocity * scale)
+    ax.fill_between(tb, lo, hi, color='tab:blue', alpha=0.35, lw=0, label='v (range)')
+    ax.set_ylabel(f'contact velocity v [{unit}]', color='tab:blue')
+    ax.set_xlabel('time t [s]')
+    ax.set_xlim(t[0], t[-1])
     if friction_force is not None:
-        twin = ax.twinx()
-        twin.plot(t[keep] * 1e3, np.asarray(friction_force, float)[keep], color='tab:red',
-                  lw=1.0, ls='--')
+        twin = _force_twin(ax)
+        tb, lo, hi = _bucket_min_max(t, np.asarray(friction_force, float))
+        twin.plot(tb, lo, color='tab:red', lw=0.8, ls='--')
+        twin.plot(tb, hi, color='tab:red', lw=0.8, ls='--')
+        twin.set_ylabel('friction force F [N]', color='tab:red')
+    _mark_onset(ax, verdict)
+    ax.set_title('Whole run: range of the contact velocity (band) and of the friction '
+                 'force (dashed)', fontsize=10)
+
+
+def _detail_axis(ax, t, velocity, friction_force, t0: float, t1: float, title: str,
+                 verdict=None) -> None:
+    keep = (t >= t0) & (t <= t1)
+    scale, unit = _velocity_unit(velocity[keep])
+    tk, vk = _min_max_decimate(t[keep], velocity[keep] * scale)
+    ax.plot(tk * 1e3, vk, color='tab:blue', lw=0.8)
+    ax.set_xlabel('time t [ms]')
+    ax.set_ylabel(f'v [{unit}]', color='tab:blue')
+    ax.set_xlim(t[keep][0] * 1e3, t[keep][-1] * 1e3)
+    if friction_force is not None:
+        twin = _force_twin(ax)
+        tf, ff = _min_max_decimate(t[keep], np.asarray(friction_force, float)[keep])
+        twin.plot(tf * 1e3, ff, color='tab:red', lw=0.8, ls='--')
         twin.set_ylabel('F [N]', color='tab:red')
-    ax.set_title('Last cycles (limit cycle)', fontsize=10)
+    onset = None if verdict is None else verdict.onset_time_s
+    if onset is not None and t0 <= onset <= t1:
+        ax.axvline(onset * 1e3, color='k', lw=0.8, ls=':')
+    ax.set_title(title, fontsize=10)
+
+
+def _growth_span(t: np.ndarray, verdict) -> float:
+    """End [s] of the growth detail: three onset times, at least 40 periods."""
+    period = 1.0 / verdict.frequency_hz if verdict.frequency_hz > 0 else 1e-3
+    onset = verdict.onset_time_s if verdict.onset_time_s is not None else 0.0
+    return min(t[-1], t[0] + max(3 * (onset - t[0]), 40 * period))
 
 
 def _spectrogram_axis(fig, ax, t, velocity, fmax: float) -> None:
     duration = t[-1] - t[0]
-    segment = float(np.clip(duration / 60, 5e-4, 0.01))
+    segment = float(np.clip(duration / 40, 5e-4, 0.01))
     f, ts, level = analysis.spectrogram(t, velocity, segment_duration=segment)
     keep = f <= fmax
     finite = level[keep][np.isfinite(level[keep])]
@@ -83,7 +131,7 @@ def _spectrogram_axis(fig, ax, t, velocity, fmax: float) -> None:
 
 def _spectrum_axis(ax, t, velocity, modes, verdict, fmax: float) -> None:
     dt = analysis.sample_interval(t)
-    n_final = max(64, min(int(round(0.1 / dt)), velocity.size // 2))
+    n_final = int(np.count_nonzero(t >= verdict.final_window_s[0]))   # as analyze_run
     segment = min(0.02, n_final * dt)
     f, psd = analysis.welch_psd(velocity[-n_final:], 1.0 / dt, segment_duration=segment)
     keep = (f > 0) & (f <= fmax)
@@ -98,12 +146,20 @@ def _spectrum_axis(ax, t, velocity, modes, verdict, fmax: float) -> None:
     ax.set_title(f'Spectrum of the last {n_final * dt * 1e3:.0f} ms (Welch, Hann, '
                  f'{segment * 1e3:.0f} ms segments)', fontsize=10)
     if modes is not None:
-        for fm, label in zip(np.asarray(modes.frequency_hz, float), modes.labels):
-            if fm <= fmax:
-                ax.axvline(fm / 1e3, color='0.5', lw=0.8, ls='--')
-                ax.annotate(f'({label[0]},{label[1]})', (fm / 1e3, 0.02),
-                            xycoords=('data', 'axes fraction'), rotation=90, fontsize=8,
-                            ha='right', va='bottom', color='0.3')
+        order = np.argsort(np.asarray(modes.frequency_hz, float))
+        last = -np.inf
+        row = 0
+        for i in order:
+            fm, label = float(modes.frequency_hz[i]), modes.labels[i]
+            if fm > fmax:
+                continue
+            row = row + 1 if fm - last < 0.04 * fmax else 0    # stagger crowded labels
+            last = fm
+            ax.axvline(fm / 1e3, color='0.5', lw=0.8, ls='--')
+            ax.annotate(f'({label[0]},{label[1]})', (fm / 1e3, 0.97 - 0.07 * (row % 3)),
+                        xycoords=('data', 'axes fraction'), fontsize=8, ha='center',
+                        va='top', color='0.25',
+                        bbox=dict(boxstyle='round,pad=0.15', fc='white', ec='none', alpha=0.8))
     if verdict is not None and np.isfinite(verdict.frequency_hz):
         y = analysis.spectrum_level_db(np.interp(verdict.frequency_hz, f, psd))
         text = f'{verdict.frequency_hz:.1f} Hz'
@@ -160,23 +216,30 @@ def plot_run(path: str | os.PathLike, t: Any, velocity: Any, friction_force: Any
     if friction_force is not None and np.shape(friction_force) != t.shape:
         raise ValueError('friction_force must have the same length as t')
     dt = analysis.sample_interval(t)
-    fmax = min(analysis._positive('fmax', fmax), 0.5 / dt)
+    if not fmax > 0:
+        raise ValueError(f'fmax must be > 0, got {fmax!r}')
+    fmax = min(float(fmax), 0.5 / dt)
     if verdict is None:
         verdict = analysis.analyze_run(t, velocity, friction_force, modes)
 
-    fig = Figure(figsize=(11, 11), dpi=dpi, layout='constrained')
+    fig = Figure(figsize=(11, 14), dpi=dpi, layout='constrained')
     FigureCanvasAgg(fig)
-    grid = fig.add_gridspec(3, 3)
-    _time_axis(fig.add_subplot(grid[0, :2]), t, velocity, friction_force, verdict)
-    _zoom_axis(fig.add_subplot(grid[0, 2]), t, velocity, friction_force, 4,
-               verdict.frequency_hz)
-    _spectrogram_axis(fig, fig.add_subplot(grid[1, :]), t, velocity, fmax)
-    _spectrum_axis(fig.add_subplot(grid[2, :]), t, velocity, modes, verdict, fmax)
+    grid = fig.add_gridspec(4, 3)
+    _overview_axis(fig.add_subplot(grid[0, :]), t, velocity, friction_force, verdict)
+    growth_end = _growth_span(t, verdict)
+    _detail_axis(fig.add_subplot(grid[1, :2]), t, velocity, friction_force, t[0], growth_end,
+                 'Start: growth towards the limit cycle', verdict)
+    period = 1.0 / verdict.frequency_hz if verdict.frequency_hz > 0 else 1e-3
+    _detail_axis(fig.add_subplot(grid[1, 2]), t, velocity, friction_force,
+                 t[-1] - 4 * period, t[-1], 'Last four periods')
+    _spectrogram_axis(fig, fig.add_subplot(grid[2, :]), t, velocity, fmax)
+    _spectrum_axis(fig.add_subplot(grid[3, :]), t, velocity, modes, verdict, fmax)
     if title is None:
         state = 'squeal' if verdict.squeal else 'no squeal'
+        scale, unit = _velocity_unit(np.array([verdict.peak_velocity]))
         title = (f'{state}: {verdict.frequency_hz:.1f} Hz, mode {verdict.mode}, '
                  f'{verdict.level_db:.1f} dB re 1e-9 m/s, peak v '
-                 f'{verdict.peak_velocity * 1e6:.1f} µm/s')
+                 f'{verdict.peak_velocity * scale:.1f} {unit}')
     fig.suptitle(title, fontsize=11)
     fig.savefig(os.fspath(path), dpi=dpi)
     return os.fspath(path)
