@@ -1,0 +1,300 @@
+"""Node ``controller``: closes the loop around a wheel, by one of four strategies.
+
+Operational measures (Heckl & Abrahams 2000, Section 6), driven by ``squealing``
+from the spectrum node:
+
+``friction_modifier``
+    When ``squealing`` has held for ``trigger_hold``, act as a top-of-rail friction
+    modifier: set the wheel's ``friction.gamma`` to ``lubricated_gamma`` through its
+    parameter service (lubrication lessens the falling slope).  After
+    ``release_after`` of quiet the original γ is restored (the modifier wears off).
+``crabbing_speed``
+    The same trigger and release, acting on the crabbing speed: publish
+    ``reduced_crabbing_speed`` on ``crabbing_speed``, then the nominal V again.
+
+Feedback of the wheel vibration (the companion paper on active control):
+
+``active``
+    From each ``contact_velocity`` block, the force for the next block is
+    u(t) = -K h(v)(t - τ): h a band-pass around the target frequency (the
+    squeal frequency from the spectrum node, or ``target_frequency``), τ the
+    first whole number of target periods that is at least one block (the
+    force for block k+1 can only use velocities up to the end of block k) and
+    at least ``min_delay``.  A whole number of periods keeps the feedback in
+    phase with the velocity at the target.  Sent as time-stamped 2-D blocks on
+    ``control_force_block``; with the wheel in ``lockstep`` the loop is exact
+    and deterministic.  In real time the wheel does not wait: samples whose
+    block arrives after the wheel simulated them are dropped (counted late by
+    the wheel), so the applied force is partly missing - see the README.
+``dither``
+    An open-loop force A sin(2π f_d t) above the squeal band, sent the same way;
+    the fast oscillation averages the friction characteristic over its cycle and
+    so flattens its falling part.
+
+Every action is logged and published on ``controller_status`` (std_msgs/String,
+JSON).  The node never blocks on the wheel: parameter calls are asynchronous and
+time out, a wheel that restarts or vanishes only delays an action.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from typing import Any
+
+import numpy as np
+import rclpy
+from scipy.signal import lfilter
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Bool, Float64, Float64MultiArray, String
+
+from ..controller_params import CONTROLLER_SPECS
+from ..model import bandpass_biquad
+from ..params import ParameterError
+from .blocks import BlockError, make_block, read_block
+from .ros_params import declare_specs, watch_specs
+
+QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+SERVICE_TIMEOUT = 2.0
+
+
+class Bandpass:
+    """Streaming RBJ band-pass biquad (the same filter as the built-in feedback)."""
+
+    def __init__(self, center_hz: float, q: float, dt: float):
+        self.coeffs = bandpass_biquad(center_hz, q, dt)
+        self.z = np.zeros(2)
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        b0, b1, b2, a1, a2 = self.coeffs
+        y, zf = lfilter([b0, b1, b2], [1.0, a1, a2], x, zi=self.z)
+        self.z = zf
+        return y
+
+
+class ControllerNode(Node):
+    """One controller for one wheel (see the module docstring)."""
+
+    def __init__(self, node_name: str = 'controller', **kwargs):
+        super().__init__(node_name, **kwargs)
+        try:
+            self.cfg = declare_specs(self, CONTROLLER_SPECS)
+        except ParameterError:
+            super().destroy_node()
+            raise
+        watch_specs(self, CONTROLLER_SPECS, self._accept)
+        self._status_pub = self.create_publisher(String, 'controller_status', 10)
+        self._force_pub = self.create_publisher(Float64MultiArray, 'control_force_block', QOS)
+        self._speed_pub = self.create_publisher(Float64, 'crabbing_speed', QOS)
+        self.create_subscription(Bool, 'squealing', self._on_squealing, 10)
+        self.create_subscription(Float64, 'squeal_frequency', self._on_frequency, 10)
+        self.create_subscription(Float64MultiArray, 'contact_velocity', self._on_velocity, QOS)
+        self._params = AsyncParameterClient(self, self.cfg['wheel_node'])
+        self.squealing = False
+        self._since = time.monotonic()          # of the current squealing state
+        self.acting = False
+        self.actions: list[dict[str, Any]] = []
+        self._original_gamma: float | None = None
+        self._pending_call = None
+        self._squeal_frequency = 0.0
+        self._filter: Bandpass | None = None
+        self._filter_f = 0.0
+        self.loop_delay = 0.0
+        self._history = np.zeros(0)            # filtered velocity, newest last
+        self._next_sample: int | None = None   # first sample index of the next block
+        self._dt: float | None = None
+        self.counts = {'malformed_block': 0, 'gap': 0, 'service_unavailable': 0,
+                       'blocks_sent': 0}
+        self.create_timer(0.05, self._tick)
+        self._publish_status('started')
+
+    # -------------------------------------------------------------- parameters
+    def _accept(self, updates: dict[str, Any]) -> str | None:
+        if 'wheel_node' in updates:
+            return 'wheel_node: read only while running; allowed: set it at start-up'
+        was_enabled = self.cfg['enabled']
+        self.cfg.update(updates)
+        if 'strategy' in updates or ('enabled' in updates and not updates['enabled']):
+            if self.acting:
+                self._release('control disabled' if not self.cfg['enabled']
+                              else 'strategy changed')
+        if 'enabled' in updates and updates['enabled'] != was_enabled:
+            self._publish_status('enabled' if updates['enabled'] else 'disabled')
+        if {'target_frequency', 'band_q'} & set(updates):
+            self._filter = None
+        return None
+
+    # -------------------------------------------------------------- squeal state
+    def _on_squealing(self, msg: Bool) -> None:
+        if bool(msg.data) != self.squealing:
+            self.squealing = bool(msg.data)
+            self._since = time.monotonic()
+
+    def _on_frequency(self, msg: Float64) -> None:
+        f = float(msg.data)
+        if np.isfinite(f) and f > 0:
+            self._squeal_frequency = f
+
+    def _tick(self) -> None:
+        """Operational strategies: trigger after trigger_hold, release after release_after."""
+        if self.cfg['strategy'] not in ('friction_modifier', 'crabbing_speed'):
+            return
+        held = time.monotonic() - self._since
+        if self.cfg['enabled'] and not self.acting and self.squealing \
+                and held >= self.cfg['trigger_hold']:
+            self._act()
+        elif self.acting and not self.squealing and held >= self.cfg['release_after']:
+            self._release(f'quiet for {held:.1f} s')
+
+    def _act(self) -> None:
+        if self.cfg['strategy'] == 'friction_modifier':
+            if not self._set_wheel_gamma(self.cfg['lubricated_gamma'], remember=True):
+                return
+            what = f"friction modifier applied: gamma -> {self.cfg['lubricated_gamma']:g} N s/m"
+        else:
+            self._speed_pub.publish(Float64(data=float(self.cfg['reduced_crabbing_speed'])))
+            what = f"crabbing speed lowered to {self.cfg['reduced_crabbing_speed']:g} m/s"
+        self.acting = True
+        self._publish_status(what)
+
+    def _release(self, why: str) -> None:
+        if self.cfg['strategy'] == 'friction_modifier' or self._original_gamma is not None:
+            if self._original_gamma is not None:
+                if not self._set_wheel_gamma(self._original_gamma, remember=False):
+                    return
+                what = f'friction modifier worn off: gamma -> {self._original_gamma:g} N s/m'
+                self._original_gamma = None
+            else:
+                what = 'released'
+        else:
+            self._speed_pub.publish(Float64(data=float(self.cfg['nominal_crabbing_speed'])))
+            what = f"crabbing speed restored to {self.cfg['nominal_crabbing_speed']:g} m/s"
+        self.acting = False
+        self._publish_status(f'{what} ({why})')
+
+    def _set_wheel_gamma(self, gamma: float, remember: bool) -> bool:
+        """Asynchronously set the wheel's friction.gamma; False when the wheel is away."""
+        if self._pending_call is not None and not self._pending_call.done():
+            return False
+        if not self._params.services_are_ready():
+            self.counts['service_unavailable'] += 1
+            self.get_logger().warning(f"wheel '{self.cfg['wheel_node']}' parameter service "
+                                      'not available; will retry', throttle_duration_sec=5.0)
+            return False
+        if remember:
+            future = self._params.get_parameters(['friction.gamma'])
+            future.add_done_callback(self._remember_gamma)
+        self._pending_call = self._params.set_parameters(
+            [Parameter('friction.gamma', value=float(gamma))])
+        self._pending_call.add_done_callback(self._check_set)
+        return True
+
+    def _remember_gamma(self, future) -> None:
+        try:
+            values = future.result().values
+            if values and self._original_gamma is None:
+                self._original_gamma = float(values[0].double_value)
+        except Exception as err:  # the wheel went away mid-call
+            self.get_logger().warning(f'reading friction.gamma failed: {err}')
+
+    def _check_set(self, future) -> None:
+        try:
+            results = future.result().results
+            if results and not results[0].successful:
+                self._publish_status(f'wheel refused: {results[0].reason}')
+        except Exception as err:
+            self.get_logger().warning(f'setting friction.gamma failed: {err}')
+
+    # -------------------------------------------------------------- force strategies
+    def _on_velocity(self, msg: Float64MultiArray) -> None:
+        strategy = self.cfg['strategy']
+        if strategy not in ('active', 'dither'):
+            return
+        try:
+            t, v = read_block(msg)
+        except BlockError as err:
+            self.counts['malformed_block'] += 1
+            self.get_logger().warning(f'contact_velocity: {err}', throttle_duration_sec=5.0)
+            return
+        dt = float(t[1] - t[0]) if len(t) > 1 else self._dt
+        if dt is None or dt <= 0:
+            return
+        first = int(round(t[0] / dt))
+        if self._dt is None or abs(dt - self._dt) > 1e-9 * dt or first != self._next_sample:
+            if self._next_sample is not None:
+                self.counts['gap'] += 1
+            self._dt, self._filter, self._history = dt, None, np.zeros(0)
+        n = len(t)
+        self._next_sample = first + n
+        t_next = (first + n + np.arange(n)) * dt
+        if not self.cfg['enabled']:
+            u = np.zeros(n)
+        elif strategy == 'dither':
+            u = self.cfg['dither_amplitude'] * np.sin(2 * np.pi * self.cfg['dither_frequency']
+                                                      * t_next)
+        else:
+            u = self._active_force(v, n, dt)
+        self._force_pub.publish(make_block(t_next, u))
+        self.counts['blocks_sent'] += 1
+        acting = bool(self.cfg['enabled'] and np.any(u != 0))
+        if acting != self.acting:
+            self.acting = acting
+            self._publish_status(f'{strategy} force ' + ('on' if acting else 'off'))
+
+    def _active_force(self, v: np.ndarray, n: int, dt: float) -> np.ndarray:
+        f = self.cfg['target_frequency'] or self._squeal_frequency
+        if f <= 0 or f >= 0.5 / dt:
+            return np.zeros(n)
+        if self._filter is None or abs(self._filter_f - f) > 0.002 * f:
+            self._filter = Bandpass(f, self.cfg['band_q'], dt)
+            self._filter_f = f
+            self._history = np.zeros(0)
+        y = self._filter(v)
+        period = 1.0 / (f * dt)                                   # samples per period
+        need = max(n, self.cfg['min_delay'] / dt)
+        delay = max(n, int(round(np.ceil(need / period - 1e-9) * period)))
+        # keep the newest `delay` filtered samples: u at next-block sample i uses
+        # y at (i - delay), i.e. entry i of this window
+        hist = np.concatenate([self._history, y])[-delay:]
+        self._history = hist
+        if len(hist) < delay:
+            hist = np.concatenate([np.zeros(delay - len(hist)), hist])
+        self.loop_delay = delay * dt
+        return -self.cfg['gain'] * hist[:n]
+
+    # -------------------------------------------------------------- status
+    def _publish_status(self, action: str) -> None:
+        entry = {'time': time.time(), 'strategy': self.cfg['strategy'],
+                 'enabled': self.cfg['enabled'], 'acting': self.acting,
+                 'squealing': self.squealing, 'action': action}
+        self.actions.append(entry)
+        self.get_logger().info(f"[{self.cfg['strategy']}] {action}")
+        self._status_pub.publish(String(data=json.dumps(entry)))
+
+
+def main(args=None) -> int:
+    """Entry point of ``controller`` / ``squeal controller``."""
+    rclpy.init(args=sys.argv if args is None else args)
+    node = None
+    code = 0
+    try:
+        node = ControllerNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as err:
+        print(f'controller: invalid parameter: {err}', file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
