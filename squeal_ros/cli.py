@@ -63,6 +63,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('--plot', metavar='RUN.png', help='plot time history, spectrogram, spectrum')
     p.add_argument('--wav', metavar='RUN.wav', help='contact velocity as 48 kHz WAV')
     p.add_argument('--kernel', choices=('fast', 'reference'), default='fast')
+    p = sub.add_parser('params', help='the parameter schema (names, units, defaults, ranges)')
+    p.add_argument('--group', default=None,
+                   help='model, wheel, spectrum or controller (default: all)')
+    p.add_argument('--markdown', action='store_true', help='print a Markdown table')
+    p.add_argument('--json', action='store_true')
     p = sub.add_parser('analyze', help='squeal verdict of a run.npz or an MCAP recording')
     p.add_argument('path', help='run.npz from simulate --out, or a .mcap recording')
     p.add_argument('--topic', default=None,
@@ -219,7 +224,11 @@ def _print_summary(summary: dict, as_json: bool) -> None:
         print(json.dumps(summary, indent=2, default=_jsonable))
         return
     for key, value in summary.items():
-        print(f'{key:>24}: {_jsonable(value) if not isinstance(value, (int, float, str, bool, type(None))) else value}')
+        if isinstance(value, float):
+            value = f'{value:.6g}'
+        elif isinstance(value, (list, tuple)):
+            value = ', '.join(f'{x:.6g}' if isinstance(x, float) else str(x) for x in value)
+        print(f'{key:>24}: {value}')
 
 
 def _jsonable(value):
@@ -242,7 +251,42 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
-COMMANDS = {'modes': _cmd_modes, 'stability': _cmd_stability, 'simulate': _cmd_simulate,
+def schema_rows(group: str | None = None) -> list[dict]:
+    """Every registered parameter spec as a dict (all node groups loaded)."""
+    from . import controller_params, node_params  # noqa: F401  (register their specs)
+    from .params import SPEC_BY_NAME
+    try:
+        from . import spectrum_params  # noqa: F401
+    except ImportError:
+        pass
+    return [{'name': s.name, 'group': s.group, 'type': s.kind, 'default': s.default,
+             'unit': s.unit, 'allowed': s.range_text(), 'read_only': s.read_only,
+             'description': s.description}
+            for s in SPEC_BY_NAME.values() if group is None or s.group == group]
+
+
+def _cmd_params(args) -> int:
+    rows = schema_rows(args.group)
+    if not rows:
+        raise ParameterError('--group', f'{args.group!r} has no parameters; allowed: model, '
+                             'wheel, spectrum, controller')
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    if args.markdown:
+        print('| name | default | unit | allowed | description |')
+        print('|---|---|---|---|---|')
+        for r in rows:
+            ro = ' (read-only while running)' if r['read_only'] else ''
+            print(f"| `{r['name']}` | `{r['default']}` | {r['unit'] or '-'} | {r['allowed']} "
+                  f"| {r['description']}{ro} |")
+        return 0
+    for r in rows:
+        print(f"{r['name']:<32} {str(r['default']):<22} {r['unit']:<9} {r['allowed']}")
+    return 0
+
+
+COMMANDS = {'params': _cmd_params, 'modes': _cmd_modes, 'stability': _cmd_stability, 'simulate': _cmd_simulate,
             'analyze': _cmd_analyze}
 
 
