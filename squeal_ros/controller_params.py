@@ -12,9 +12,9 @@ CONTROLLER_SPECS = (
     Spec('enabled', BOOL, True, '',
          'Control on; when switched off every action is released (active/dither send zero '
          'force, so a lockstep wheel keeps running).', group='controller'),
-    Spec('wheel_node', STRING, 'wheel', '',
+    Spec('target_node', STRING, 'wheel', '',
          'Name of the wheel node whose parameters the friction modifier sets (relative names '
-         'resolve in this node\'s namespace).', group='controller'),
+         'resolve in this node\'s namespace).', read_only=True, group='controller'),
     Spec('trigger_hold', DOUBLE, 0.1, 's',
          'squealing must stay true this long (steady clock) before an operational measure acts.',
          low=0.0, high=600.0, group='controller'),

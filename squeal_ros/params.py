@@ -295,9 +295,13 @@ def register(*specs: Spec) -> None:
     """Add node-specific specs (called by node modules; the names must be new)."""
     global SPECS
     for s in specs:
-        if s.name in SPEC_BY_NAME:
-            if SPEC_BY_NAME[s.name] != s:
-                raise ValueError(f'parameter {s.name} registered twice differently')
+        old = SPEC_BY_NAME.get(s.name)
+        if old is not None:
+            # two nodes may share a parameter (e.g. wheel_node) if it means the same value
+            same = ('kind', 'default', 'unit', 'low', 'high', 'low_open', 'high_open', 'choices')
+            if any(getattr(old, a) != getattr(s, a) for a in same):
+                raise ValueError(f'parameter {s.name} registered twice with different '
+                                 'type, default, unit or range')
             continue
         SPEC_BY_NAME[s.name] = s
     SPECS = tuple(SPEC_BY_NAME.values())

@@ -84,3 +84,27 @@ def test_installed_console_script_runs():
                          timeout=120)
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)['modes'][0]['m'] == 3
+
+
+def test_simulate_plot_wav_and_analyze_round_trip(capsys, tmp_path):
+    from scipy.io import wavfile
+    npz, png, wav = tmp_path / 'r.npz', tmp_path / 'r.png', tmp_path / 'r.wav'
+    assert main(['simulate', '--params-file', config('fig8b.yaml'), '--duration', '0.2',
+                 '--out', str(npz), '--plot', str(png), '--wav', str(wav)]) == 0
+    capsys.readouterr()
+    assert png.stat().st_size > 20000
+    rate, data = wavfile.read(wav)
+    assert rate == 48000 and abs(len(data) - 0.2 * 48000) <= 1
+    assert main(['analyze', str(npz), '--json']) == 0
+    verdict = json.loads(capsys.readouterr().out)
+    assert verdict['squeal'] is True and verdict['mode'] == [3, 1]
+    assert verdict['frequency_hz'] == pytest.approx(6460, rel=0.005)
+
+
+def test_params_schema_lists_every_group(capsys):
+    assert main(['params', '--json']) == 0
+    rows = json.loads(capsys.readouterr().out)
+    groups = {r['group'] for r in rows}
+    assert {'model', 'wheel', 'controller'} <= groups
+    names = {r['name'] for r in rows}
+    assert {'disc.thickness', 'friction.gamma', 'real_time_factor', 'strategy'} <= names

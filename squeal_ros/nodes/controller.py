@@ -93,7 +93,7 @@ class ControllerNode(Node):
         self.create_subscription(Bool, 'squealing', self._on_squealing, 10)
         self.create_subscription(Float64, 'squeal_frequency', self._on_frequency, 10)
         self.create_subscription(Float64MultiArray, 'contact_velocity', self._on_velocity, QOS)
-        self._params = AsyncParameterClient(self, self.cfg['wheel_node'])
+        self._params = AsyncParameterClient(self, self.cfg['target_node'])
         self.squealing = False
         self._since = time.monotonic()          # of the current squealing state
         self.acting = False
@@ -114,8 +114,8 @@ class ControllerNode(Node):
 
     # -------------------------------------------------------------- parameters
     def _accept(self, updates: dict[str, Any]) -> str | None:
-        if 'wheel_node' in updates:
-            return 'wheel_node: read only while running; allowed: set it at start-up'
+        if 'target_node' in updates:
+            return 'target_node: read only while running; allowed: set it at start-up'
         was_enabled = self.cfg['enabled']
         self.cfg.update(updates)
         if 'strategy' in updates or ('enabled' in updates and not updates['enabled']):
@@ -182,7 +182,7 @@ class ControllerNode(Node):
             return False
         if not self._params.services_are_ready():
             self.counts['service_unavailable'] += 1
-            self.get_logger().warning(f"wheel '{self.cfg['wheel_node']}' parameter service "
+            self.get_logger().warning(f"wheel '{self.cfg['target_node']}' parameter service "
                                       'not available; will retry', throttle_duration_sec=5.0)
             return False
         if remember:
