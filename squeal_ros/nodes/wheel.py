@@ -1,0 +1,903 @@
+"""The ``wheel`` node: a live, closed-loop squealing wheel on ROS 2.
+
+A thin adapter around :class:`squeal_ros.iteration.Simulator`: it paces the
+iteration to the steady clock, publishes what the core computes and feeds the
+core the inputs it receives.  No physics lives here.
+
+Topics (names relative, so ``--ros-args -r __ns:=/bogie1/wheel_l`` works)
+--------------------------------------------------------------------------
+==========================  ===============================  =========================
+topic                        type                             content
+==========================  ===============================  =========================
+``contact_velocity``  (out)  std_msgs/Float64MultiArray       block: t [s], v [m/s]
+``friction_force``    (out)  std_msgs/Float64MultiArray       block: t [s], F(v)+u [N]
+``observer_velocity`` (out)  std_msgs/Float64MultiArray       t and one row per observer
+``/clock``            (out)  rosgraph_msgs/Clock              sim time at block end
+``/diagnostics``      (out)  diagnostic_msgs/DiagnosticArray  one status, ~diagnostics_period
+``crabbing_speed``    (in)   std_msgs/Float64                 V [m/s], from the next sample
+``control_force``     (in)   std_msgs/Float64                 held control force u [N]
+``control_force_block`` (in) std_msgs/Float64MultiArray       1-D run or 2-D timed block of u [N]
+==========================  ===============================  =========================
+
+Blocks follow :mod:`squeal_ros.nodes.blocks` (dim[0] ``channel`` size 2, dim[1]
+``sample`` size N, data = times then values).  ``observer_velocity`` (only when
+``observers.radius`` is not empty) uses the same layout with dim[0] of size
+1 + P: row 0 the times, row p the velocity at observer p (in the order of
+``observers.radius``/``observers.angle``).  ``/clock`` carries the simulation
+time of the end of each block (the time of the next sample), so other nodes can
+run with ``use_sim_time``; set ``publish_clock`` false on all wheels but one when
+several run side by side.
+
+QoS
+---
+Blocks are RELIABLE, KEEP_LAST 100, VOLATILE.  A block is one piece of a
+continuous signal: a lost one is a discontinuity that a spectrum or a controller
+sees as a broadband click, so lost fragments (a default block is 26 kB, several
+UDP fragments) are retransmitted.  KEEP_LAST with depth 100 (1 s of default
+blocks) absorbs bursts - the catch-up after a stall, real_time_factor 0 - but
+never lets a slow consumer block the wheel: the wheel does not wait for
+acknowledgements, a consumer that falls more than 100 blocks behind loses the
+oldest ones and sees the gap in the time channel.  VOLATILE because a late
+joiner wants the signal from now on, not a burst of old blocks.  A RELIABLE
+publisher also serves BEST_EFFORT subscribers, for consumers that prefer
+freshness.  Inputs are RELIABLE, KEEP_LAST 100 (a controller's block must not be
+lost; a flood is cut by DDS to the newest 100).  ``/clock`` is RELIABLE
+KEEP_LAST 1 (only the newest time matters), ``/diagnostics`` the default QoS.
+
+Control force
+-------------
+A ROS topic has one type, so the two forms of the control force come on two
+topics; both add u to the friction force at the contact.
+
+* ``control_force`` (Float64): a held value, applied from the next unsimulated
+  sample until replaced.
+* ``control_force_block`` (Float64MultiArray): a 1-D array is a run of samples
+  applied from the next unsimulated sample (one value per Δt); a 2-D block with
+  a time channel sets u at the samples nearest its times, held between them
+  (zero-order hold), up to its last time.  Samples already simulated are dropped
+  and counted as late.  Outside any block the held value applies.  Later
+  messages override earlier ones where they overlap.  A block may reach at most
+  100 blocks ahead (``out_of_horizon`` otherwise).
+* ``control_watchdog`` > 0: when no control message came for that long (steady
+  clock), the held force returns to 0 and pending blocks are dropped.
+* |u| > ``max_control_force`` and NaN/inf values are refused as a whole message.
+* More than 10 messages on one input topic between two blocks count as a flood:
+  further block messages are dropped until the next block; scalar messages
+  still apply (the newest value at the block boundary is the one that acts).
+
+Lockstep
+--------
+With ``lockstep`` true, block k+1 is advanced only once a control input for it
+arrived: a ``control_force_block`` covering its first sample, a 1-D run, or a
+``control_force`` message received after block k was committed.  The first
+block after start (or after lockstep is switched on) goes without.  A closed
+loop is then: wheel publishes block k -> controller computes u for block k+1 ->
+wheel advances block k+1.  If nothing arrives within ``lockstep_timeout``
+(steady clock) the block advances with the held force (0 after the watchdog)
+and is counted as a lockstep timeout; the controller's block, if it comes
+later, is late.  ``real_time_factor`` is then an upper limit (0 = none): the
+wheel never catches up after waiting.
+
+Pacing
+------
+A pacing thread (not an executor timer) sleeps on the steady clock until the
+next block is due: block k ends at sample (k+1)·B, due when the steady clock
+passes anchor + ((k+1)·B - anchor_sample)·Δt / real_time_factor.  The number of
+samples is computed from elapsed time, never from counted wake-ups, so nothing
+drifts.  When more than max(0.2 s, 2 blocks) behind, the wheel does not burst to
+catch up: it counts an overrun and re-anchors the pacing to now.  With
+real_time_factor 0 it runs flat out.  A thread rather than an rclpy timer: in
+the same publish loop an executor timer at 200 ticks/s cost 12 % of a core,
+the thread 3 % (an rclpy executor wake-up is ~0.5 ms of Python); and the
+parameter services stay on the executor,
+so a parameter change that rebuilds the disc modes (0.1-1 s of Bessel roots)
+runs there while the stream keeps flowing.  Inputs and parameter changes are
+handed to the thread under a lock and take effect between blocks.
+
+Parameters
+----------
+Every spec of groups 'model' and 'wheel' is a ROS parameter with a descriptor.
+A change is validated by building the candidate model (:func:`build_model`)
+in the parameter-service callback; a refusal returns the one-line reason and
+leaves the simulation untouched.  An accepted model is swapped in between two
+blocks with ``Simulator.set_model(keep_state=True)``: the modal state J_mn of
+every mode (m, n) present before and after is kept, new modes start at rest,
+dropped modes lose their energy.  Friction changes are seamless; a change of
+loss factor, disc or contact changes c_mn = -iψ_mn g_mn, so the contact
+velocity may step at the switch while J carries on.  ``time_step`` is read
+only.  Parameters of one request are applied one by one by ``ros2 param set``;
+coupled changes (``modes.m`` with ``modes.n``, both disc radii) need
+``set_parameters_atomically``.  Integer values for double parameters and a
+scalar for an array parameter are accepted (converted before the type check).
+
+Divergence
+----------
+Under ``divergence_policy`` 'reset' (default) the core restarts the disc from
+rest at a sample where |v| exceeds ``velocity_limit`` or is not finite; the
+stream stays finite, each divergence is counted and logged (throttled).  Under
+'stop' the wheel publishes the finite part of the block and halts the stream
+(diagnostics ERROR) until a parameter change is accepted, which restarts it
+from rest.
+"""
+from __future__ import annotations
+
+import array
+import dataclasses
+import math
+import sys
+import threading
+import time
+from typing import Any
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
+
+from .. import node_params  # noqa: F401  (registers the wheel specs)
+from ..friction import law_from_params
+from ..iteration import Simulator
+from ..model import Model, build_model
+from ..params import (BOOL, DOUBLE, DOUBLE_ARRAY, INT, INT_ARRAY, STRING, SPEC_BY_NAME,
+                      ParameterError, Spec)
+from .blocks import BlockError, make_block, read_block
+
+GROUPS = ('model', 'wheel')
+
+BLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+INPUT_QOS = BLOCK_QOS
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+
+#: wall seconds behind schedule (or 2 blocks, if longer) that count as an overrun
+CATCHUP_LIMIT = 0.2
+#: messages per input topic between two blocks above which the topic floods (only the
+#: newest held value matters at a block boundary; a controller sends one block per block)
+FLOOD_PER_BLOCK = 10
+#: how far (in blocks) a control block may reach ahead of the simulation
+HORIZON_BLOCKS = 100
+#: seconds between two log lines of one kind of problem
+LOG_THROTTLE = 5.0
+
+#: every kind of problem counted in diagnostics (stable key set)
+KINDS = (
+    'crabbing_speed.non_finite', 'crabbing_speed.out_of_range', 'crabbing_speed.flood',
+    'control_force.non_finite', 'control_force.absurd', 'control_force.flood',
+    'control_force_block.malformed', 'control_force_block.non_finite',
+    'control_force_block.non_monotonic', 'control_force_block.absurd',
+    'control_force_block.out_of_horizon', 'control_force_block.late',
+    'control_force_block.flood',
+    'watchdog_timeout', 'lockstep_timeout', 'overrun', 'divergence', 'internal_error',
+)
+
+_PTYPE = {BOOL: Parameter.Type.BOOL, INT: Parameter.Type.INTEGER,
+          DOUBLE: Parameter.Type.DOUBLE, STRING: Parameter.Type.STRING,
+          INT_ARRAY: Parameter.Type.INTEGER_ARRAY, DOUBLE_ARRAY: Parameter.Type.DOUBLE_ARRAY}
+_ARRAY_TYPES = (Parameter.Type.BYTE_ARRAY, Parameter.Type.BOOL_ARRAY,
+                Parameter.Type.INTEGER_ARRAY, Parameter.Type.DOUBLE_ARRAY,
+                Parameter.Type.STRING_ARRAY)
+
+
+def node_specs() -> list[Spec]:
+    """The specs the wheel declares as ROS parameters (groups model and wheel)."""
+    return [s for s in SPEC_BY_NAME.values() if s.group in GROUPS]
+
+
+def descriptor_for(spec: Spec) -> ParameterDescriptor:
+    """ROS parameter descriptor of one spec (type, description with unit and range)."""
+    unit = f' Unit: {spec.unit}.' if spec.unit else ''
+    d = ParameterDescriptor(
+        name=spec.name, type=_PTYPE[spec.kind].value,
+        description=f'{spec.description}{unit} Allowed: {spec.range_text()}.',
+        additional_constraints=f'allowed: {spec.range_text()}',
+        read_only=spec.read_only, dynamic_typing=False)
+    if spec.kind == DOUBLE and spec.low is not None and spec.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                     to_value=float(spec.high), step=0.0)]
+    return d
+
+
+def conform(spec: Spec, param: Parameter) -> Parameter:
+    """``param`` converted to the spec's ROS type where the conversion is lossless.
+
+    ``ros2 param set /wheel friction.gamma 20000`` sends an integer, a YAML
+    ``[0, 1]`` for a double array is an integer array and ``[]`` has no element
+    type; these become the declared type.  Anything else is returned unchanged
+    (and refused by the type check with rclpy's reason).
+    """
+    want = _PTYPE[spec.kind]
+    have, value = param.type_, param.value
+    if have == want or have == Parameter.Type.NOT_SET:
+        return param
+    try:
+        if want == Parameter.Type.DOUBLE and have == Parameter.Type.INTEGER:
+            return Parameter(param.name, want, float(value))
+        if want == Parameter.Type.INTEGER and have == Parameter.Type.DOUBLE \
+                and math.isfinite(value) and float(value).is_integer():
+            return Parameter(param.name, want, int(value))
+        if want in (Parameter.Type.DOUBLE_ARRAY, Parameter.Type.INTEGER_ARRAY):
+            conv = float if want == Parameter.Type.DOUBLE_ARRAY else int
+            if have in _ARRAY_TYPES and len(value) == 0:
+                return Parameter(param.name, want, [])
+            if have in (Parameter.Type.INTEGER, Parameter.Type.DOUBLE):
+                value = [value]
+            elif have not in (Parameter.Type.INTEGER_ARRAY, Parameter.Type.DOUBLE_ARRAY):
+                return param
+            out = [conv(x) for x in value]
+            if conv is int and any(float(x) != o for x, o in zip(value, out)):
+                return param
+            return Parameter(param.name, want, out)
+    except (TypeError, ValueError, OverflowError):
+        pass
+    return param
+
+
+def _typed_default(spec: Spec) -> Any:
+    """The spec's default with the Python type its ROS type needs (2 -> 2.0)."""
+    d = spec.default
+    if spec.kind == DOUBLE:
+        return float(d)
+    if spec.kind == INT:
+        return int(d)
+    if spec.kind == DOUBLE_ARRAY:
+        return [float(x) for x in d]
+    if spec.kind == INT_ARRAY:
+        return [int(x) for x in d]
+    return d
+
+
+def _warm_up(model: Model) -> None:
+    """Run the numba kernel once for every argument layout the stream uses.
+
+    The first call compiles (seconds; cached on disk afterwards), so it happens
+    here, before the first block, not in the stream.  Layouts: the model as
+    configured, the same with one observer point, and the sliced output arrays
+    used after a divergence (forced by a tiny velocity limit).
+    """
+    variants = [model]
+    if not model.modes.g_observers.shape[0]:
+        try:
+            variants.append(build_model({**model.params,
+                                         'observers.radius': [model.params['disc.outer_radius']],
+                                         'observers.angle': [0.0]}))
+        except Exception:  # e.g. modes.source 'table' has no observers
+            pass
+    for m in variants:
+        try:
+            trial = dataclasses.replace(m, velocity_limit=1e-300, divergence_policy='reset')
+            Simulator(trial).advance(4)
+        except Exception:
+            pass
+
+
+def _multi_block(t: np.ndarray, rows: np.ndarray) -> Float64MultiArray:
+    """Block with a time row and P value rows (``observer_velocity``)."""
+    n = len(t)
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label='channel', size=1 + rows.shape[0],
+                                          stride=(1 + rows.shape[0]) * n),
+                      MultiArrayDimension(label='sample', size=n, stride=n)]
+    msg.layout.data_offset = 0
+    buf = np.concatenate([np.asarray(t, dtype=np.float64),
+                          np.ascontiguousarray(rows, dtype=np.float64).ravel()])
+    msg.data = array.array('d', buf.tobytes())
+    return msg
+
+
+class WheelNode(Node):
+    """Streams the friction-driven disc in real time (see the module docstring).
+
+    Parameters
+    ----------
+    node_name : ROS node name (default ``wheel``).
+    autostart : start the pacing thread at once; with False call :meth:`start`.
+    **kwargs : passed to :class:`rclpy.node.Node` (``context``,
+        ``parameter_overrides``, ``cli_args``, ``namespace``, ...).
+
+    Raises
+    ------
+    ParameterError
+        When the initial parameters (overrides, params files) are invalid.
+    """
+
+    def __init__(self, node_name: str = 'wheel', *, autostart: bool = True, **kwargs):
+        super().__init__(node_name, **kwargs)
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        try:
+            self._values = self._declare_all()
+            model = build_model(self._model_values(self._values))
+        except ParameterError:
+            super().destroy_node()
+            raise
+        _warm_up(model)
+        self._setup(model)
+        self.add_pre_set_parameters_callback(self._pre_set)
+        self.add_on_set_parameters_callback(self._on_set)
+        self.context.on_shutdown(self._on_context_shutdown)
+        self.get_logger().info(
+            f'{len(model.modes)} modes {model.modes.labels}, dt {model.time_step:g} s, '
+            f'blocks of {self._B} samples ({self._B * model.time_step * 1e3:.3g} ms), '
+            f'real_time_factor {self._cfg["real_time_factor"]:g}, '
+            f'lockstep {self._cfg["lockstep"]}, V {self._V:g} m/s')
+        if autostart:
+            self.start()
+
+    # ------------------------------------------------------------------ parameters
+    def _declare_all(self) -> dict[str, Any]:
+        overrides = getattr(self, '_parameter_overrides', {})
+        values: dict[str, Any] = {}
+        for spec in node_specs():
+            if spec.name in overrides:
+                overrides[spec.name] = conform(spec, overrides[spec.name])
+                spec.coerce(overrides[spec.name].value)  # our one-line reason first
+            desc = descriptor_for(spec)
+            try:
+                if spec.kind in (INT_ARRAY, DOUBLE_ARRAY) and not spec.default:
+                    p = self.declare_parameter(spec.name, _PTYPE[spec.kind], desc)
+                    if p.type_ == Parameter.Type.NOT_SET:
+                        self.set_parameters([Parameter(spec.name, _PTYPE[spec.kind], [])])
+                else:
+                    self.declare_parameter(spec.name, _typed_default(spec), desc)
+            except ParameterException as err:
+                raise ParameterError(spec.name, str(err).replace('\n', ' ')) from None
+            values[spec.name] = spec.coerce(self.get_parameter(spec.name).value)
+        return values
+
+    @staticmethod
+    def _model_values(values: dict[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in values.items() if SPEC_BY_NAME[k].group == 'model'}
+
+    def _pre_set(self, params: list[Parameter]) -> list[Parameter]:
+        out = []
+        for p in params:
+            spec = SPEC_BY_NAME.get(p.name)
+            out.append(conform(spec, p) if spec is not None and spec.group in GROUPS else p)
+        return out
+
+    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
+        """Validate a change by building the candidate model; hand it to the stream."""
+        updates = {}
+        for p in params:
+            spec = SPEC_BY_NAME.get(p.name)
+            if spec is None or spec.group not in GROUPS:
+                continue  # e.g. use_sim_time
+            try:
+                updates[p.name] = spec.coerce(p.value)
+            except ParameterError as err:
+                return self._refuse(str(err))
+        if not updates:
+            return SetParametersResult(successful=True)
+        merged = {**self._values, **updates}
+        model = None
+        if any(SPEC_BY_NAME[k].group == 'model' for k in updates):
+            try:
+                model = build_model(self._model_values(merged))
+            except ParameterError as err:
+                return self._refuse(str(err))
+            except Exception as err:  # e.g. a disc whose modes cannot be computed
+                return self._refuse(f'{", ".join(updates)}: cannot build the model: '
+                                    f'{type(err).__name__}: {err}'.replace('\n', ' '))
+        block = round(merged['block_duration'] / merged['time_step'])
+        if block < 1:
+            return self._refuse('block_duration: shorter than one time step')
+        self._values = merged
+        if model is not None and model.modes.g_observers.shape[0] and self._pub_obs is None:
+            self._pub_obs = self.create_publisher(Float64MultiArray, 'observer_velocity',
+                                                  BLOCK_QOS)
+        with self._cv:
+            self._pending.append((model, updates))
+            self._cv.notify_all()
+        return SetParametersResult(successful=True)
+
+    def _refuse(self, reason: str) -> SetParametersResult:
+        self.get_logger().warning(f'parameter change refused: {reason}')
+        return SetParametersResult(successful=False, reason=reason)
+
+    # ------------------------------------------------------------------ set-up
+    def _setup(self, model: Model) -> None:
+        v = self._values
+        self._cfg = {s.name: v[s.name] for s in node_specs() if s.group == 'wheel'}
+        self._sim = Simulator(model)
+        self._dt = model.time_step
+        self._B = max(1, round(self._cfg['block_duration'] / self._dt))
+        self._V = model.crabbing_speed
+        self._cv = threading.Condition()
+        self._pending: list[tuple[Model | None, dict]] = []
+        # control inputs (guarded by _cv)
+        self._held = 0.0
+        self._held_fresh = False
+        self._segments: list[tuple[int, np.ndarray]] = []
+        self._committed = 0  # first sample whose inputs are not yet taken
+        self._last_control: float | None = None
+        self._watchdog_tripped = False
+        self._lock_first = True
+        self._gate_since: float | None = None
+        self._msgs = {'crabbing_speed': 0, 'control_force': 0, 'control_force_block': 0}
+        self._halted = False
+        # pacing
+        self._anchor_wall = time.monotonic()
+        self._anchor_sample = 0
+        # statistics
+        self._counts = {k: 0 for k in KINDS}
+        self._last_log: dict[str, float] = {}
+        self._late_samples = 0
+        self._blocks = 0
+        self._period = {'n': 0, 'sum': 0.0, 'max': 0.0, 'samples': 0, 'start': time.monotonic(),
+                        'counts': dict(self._counts)}
+        self._next_diag = time.monotonic() + self._cfg['diagnostics_period']
+        # interfaces
+        self._pub_v = self.create_publisher(Float64MultiArray, 'contact_velocity', BLOCK_QOS)
+        self._pub_f = self.create_publisher(Float64MultiArray, 'friction_force', BLOCK_QOS)
+        self._pub_obs = None
+        if model.modes.g_observers.shape[0]:
+            self._pub_obs = self.create_publisher(Float64MultiArray, 'observer_velocity',
+                                                  BLOCK_QOS)
+        self._pub_clock = self.create_publisher(Clock, '/clock', CLOCK_QOS)
+        self._pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(Float64, 'crabbing_speed', self._on_crabbing, INPUT_QOS)
+        self.create_subscription(Float64, 'control_force', self._on_control, INPUT_QOS)
+        self.create_subscription(Float64MultiArray, 'control_force_block',
+                                 self._on_control_block, INPUT_QOS)
+
+    # ------------------------------------------------------------------ life cycle
+    def start(self) -> None:
+        """Start streaming (the pacing clock starts now)."""
+        if self._thread is not None:
+            return
+        with self._cv:
+            now = time.monotonic()
+            self._anchor_wall = now
+            self._anchor_sample = self._sim.sample
+            self._period['start'] = now
+            self._next_diag = now + self._cfg['diagnostics_period']
+        self._thread = threading.Thread(target=self._run, name=f'{self.get_name()}-pacing',
+                                        daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """Stop streaming and wait for the pacing thread."""
+        self._stop.set()
+        cv = getattr(self, '_cv', None)
+        if cv is not None:
+            with cv:
+                cv.notify_all()
+        th = self._thread
+        if th is not None and th is not threading.current_thread():
+            th.join(timeout=5.0)
+
+    def destroy_node(self):
+        self.stop()
+        return super().destroy_node()
+
+    def _on_context_shutdown(self) -> None:
+        self._stop.set()
+        with self._cv:
+            self._cv.notify_all()
+
+    # ------------------------------------------------------------------ accessors
+    @property
+    def model(self) -> Model:
+        """The model currently simulated."""
+        return self._sim.model
+
+    @property
+    def block_size(self) -> int:
+        """Samples per block."""
+        return self._B
+
+    @property
+    def crabbing_speed(self) -> float:
+        """The crabbing speed V in use [m/s] (parameter or topic, whichever came last)."""
+        return self._V
+
+    @property
+    def sample(self) -> int:
+        """Index of the next sample to simulate."""
+        return self._sim.sample
+
+    @property
+    def halted(self) -> bool:
+        """True when the stream stopped after a divergence (policy 'stop')."""
+        return self._halted
+
+    def counts(self) -> dict[str, int]:
+        """Problem counts by kind (as in diagnostics)."""
+        with self._cv:
+            return dict(self._counts)
+
+    # ------------------------------------------------------------------ reporting
+    def _report(self, kind: str, detail: str, level: str = 'warning') -> None:
+        """Count one problem and log it, at most once per LOG_THROTTLE per kind."""
+        self._counts[kind] = self._counts.get(kind, 0) + 1
+        now = time.monotonic()
+        last = self._last_log.get(kind)
+        if last is None or now - last >= LOG_THROTTLE:
+            self._last_log[kind] = now
+            n = self._counts[kind]
+            text = f'{kind}: {detail} ({n} so far; logged at most every {LOG_THROTTLE:g} s)'
+            try:
+                getattr(self.get_logger(), level)(text)
+            except Exception:  # logging after shutdown
+                pass
+
+    def _flood(self, topic: str) -> bool:
+        self._msgs[topic] += 1
+        if self._msgs[topic] > FLOOD_PER_BLOCK:
+            self._report(f'{topic}.flood', f'more than {FLOOD_PER_BLOCK} messages within one '
+                         'block')
+            return True
+        return False
+
+    # ------------------------------------------------------------------ inputs
+    def _on_crabbing(self, msg: Float64) -> None:
+        v = msg.data
+        with self._cv:
+            self._flood('crabbing_speed')  # scalars: the newest value still wins
+            if not math.isfinite(v):
+                self._report('crabbing_speed.non_finite', f'refused {v}; keeping V = '
+                             f'{self._V:g} m/s')
+                return
+            try:
+                SPEC_BY_NAME['crabbing_speed'].coerce(v)
+                law_from_params({**self._values, 'crabbing_speed': v})
+            except ParameterError as err:
+                self._report('crabbing_speed.out_of_range', f'refused ({err}); keeping V = '
+                             f'{self._V:g} m/s')
+                return
+            self._V = v
+
+    def _touch_control(self) -> None:
+        self._last_control = time.monotonic()
+        self._watchdog_tripped = False
+        if self._cfg['lockstep']:
+            self._cv.notify_all()
+
+    def _on_control(self, msg: Float64) -> None:
+        u = msg.data
+        with self._cv:
+            self._flood('control_force')
+            if not math.isfinite(u):
+                self._report('control_force.non_finite', f'refused {u}')
+                return
+            if abs(u) > self._cfg['max_control_force']:
+                self._report('control_force.absurd', f'refused {u:g} N; allowed |u| <= '
+                             f'max_control_force = {self._cfg["max_control_force"]:g} N')
+                return
+            self._held = float(u)
+            self._held_fresh = True
+            self._touch_control()
+
+    def _on_control_block(self, msg: Float64MultiArray) -> None:
+        with self._cv:
+            if self._flood('control_force_block'):
+                return
+        try:
+            t, x = read_block(msg, require_time=False)
+        except BlockError as err:
+            with self._cv:
+                kind = err.kind if err.kind in ('malformed', 'non_finite', 'non_monotonic') \
+                    else 'malformed'
+                self._report(f'control_force_block.{kind}', f'refused: {err}')
+            return
+        limit = self._cfg['max_control_force']
+        peak = float(np.max(np.abs(x)))
+        with self._cv:
+            if peak > limit:
+                self._report('control_force_block.absurd', f'refused: |u| up to {peak:g} N; '
+                             f'allowed |u| <= max_control_force = {limit:g} N')
+                return
+            self._add_segment(t, x)
+
+    def _add_segment(self, t: np.ndarray | None, x: np.ndarray) -> None:
+        """Put a control run/block on the schedule (caller holds the lock)."""
+        s = self._committed
+        dt = self._dt
+        horizon = HORIZON_BLOCKS * self._B
+        if t is None:
+            if x.size > horizon:
+                self._report('control_force_block.out_of_horizon', f'refused: run of {x.size} '
+                             f'samples is longer than {HORIZON_BLOCKS} blocks ({horizon})')
+                return
+            self._segments.append((s, np.array(x, dtype=float)))
+            self._touch_control()
+            return
+        first, last = t[0] / dt, t[-1] / dt
+        if last < s - 0.5:
+            self._late_samples += len(t)
+            self._report('control_force_block.late', f'dropped: block ends at t = {t[-1]:.6g} '
+                         f's, already simulated up to {s * dt:.6g} s')
+            self._touch_control()
+            return
+        if last - s > horizon or last - first > horizon:
+            self._report('control_force_block.out_of_horizon', f'refused: block [{t[0]:.6g}, '
+                         f'{t[-1]:.6g}] s reaches more than {HORIZON_BLOCKS} blocks beyond the '
+                         f'simulation time {s * dt:.6g} s')
+            return
+        ks = np.rint(t / dt).astype(np.int64)
+        k0, k1 = int(ks[0]), int(ks[-1])
+        if ks.size == k1 - k0 + 1 and np.array_equal(ks, np.arange(k0, k1 + 1)):
+            vals = np.array(x, dtype=float)
+        else:  # zero-order hold between the given times; the last given value wins
+            idx = np.arange(k0, k1 + 1)
+            vals = x[np.searchsorted(ks, idx, side='right') - 1].astype(float)
+        if k0 < s:
+            drop = s - k0
+            self._late_samples += drop
+            self._report('control_force_block.late', f'dropped {drop} samples before '
+                         f't = {s * dt:.6g} s (already simulated)')
+            vals, k0 = vals[drop:], s
+        self._segments.append((k0, vals))
+        self._touch_control()
+
+    def _covered(self, s: int) -> bool:
+        return any(k0 <= s < k0 + len(v) for k0, v in self._segments)
+
+    def _take_control(self, s: int, n: int):
+        """Control force for samples [s, s+n): scalar (held) or array; drops used parts."""
+        held = self._held
+        if not self._segments:
+            return held
+        end = s + n
+        u = None
+        keep = []
+        for k0, vals in self._segments:
+            k1 = k0 + len(vals)
+            if k1 <= s:
+                continue
+            if k0 < end:
+                if u is None:
+                    u = np.full(n, held)
+                a, b = max(k0, s), min(k1, end)
+                u[a - s:b - s] = vals[a - k0:b - k0]
+            if k1 > end:
+                keep.append((k0, vals))
+        self._segments = keep
+        return held if u is None else u
+
+    def _check_watchdog(self, now: float) -> float:
+        """Trip the watchdog when due; return the steady time it would trip next."""
+        wd = self._cfg['control_watchdog']
+        if wd <= 0 or self._last_control is None or self._watchdog_tripped:
+            return math.inf
+        deadline = self._last_control + wd
+        if now < deadline:
+            return deadline
+        self._watchdog_tripped = True
+        self._held = 0.0
+        self._segments.clear()
+        self._report('watchdog_timeout', f'no control message for {wd:g} s; control force '
+                     'back to 0')
+        return math.inf
+
+    # ------------------------------------------------------------------ stream
+    def _apply_pending(self, now: float) -> None:
+        for model, updates in self._pending:
+            if model is not None:
+                self._sim.set_model(model, keep_state=True)
+                if self._halted:
+                    self._halted = False
+                    self._committed = self._sim.sample
+                    self._reanchor(now, 0)
+            if 'crabbing_speed' in updates:
+                self._V = updates['crabbing_speed']
+            for name, value in updates.items():
+                if name in self._cfg:
+                    old = self._cfg[name]
+                    self._cfg[name] = value
+                    if name == 'lockstep' and value and not old:
+                        self._lock_first = True
+                    if name == 'diagnostics_period':
+                        self._next_diag = min(self._next_diag, now + value)
+            if 'block_duration' in updates or 'real_time_factor' in updates:
+                self._B = max(1, round(self._cfg['block_duration'] / self._dt))
+                self._reanchor(now, 0)
+        self._pending.clear()
+
+    def _reanchor(self, now: float, ahead: int) -> None:
+        """Pacing restarts at ``now``: the block ending ``ahead`` samples on is due now."""
+        self._anchor_wall = now
+        self._anchor_sample = self._sim.sample + ahead
+
+    def _wait(self, until: float, now: float) -> None:
+        self._cv.wait(max(0.0, min(until, self._next_diag) - now))
+
+    def _plan(self):
+        """Decide (under the lock) whether a block is due; wait otherwise."""
+        with self._cv:
+            now = time.monotonic()
+            self._apply_pending(now)
+            wd_next = self._check_watchdog(now)
+            if self._halted:
+                self._wait(now + 1.0, now)
+                return None
+            B, dt, rtf = self._B, self._dt, self._cfg['real_time_factor']
+            s = self._sim.sample
+            due = None
+            if rtf > 0:
+                due = self._anchor_wall + (s + B - self._anchor_sample) * dt / rtf
+                if now < due:
+                    self._wait(min(due, wd_next), now)
+                    return None
+            timed_out = False
+            if self._cfg['lockstep'] and not (self._lock_first or self._held_fresh
+                                              or self._covered(s)):
+                if self._gate_since is None:
+                    self._gate_since = now
+                limit = self._gate_since + self._cfg['lockstep_timeout']
+                if now < limit:
+                    self._wait(min(limit, wd_next), now)
+                    return None
+                timed_out = True
+                self._report('lockstep_timeout', f'no control input for the block at '
+                             f't = {s * dt:.6g} s within {self._cfg["lockstep_timeout"]:g} s; '
+                             'advancing with the held force')
+            self._gate_since = None
+            if due is not None:
+                late = now - due
+                if self._cfg['lockstep']:
+                    if late > 1e-3:  # waited for the controller: do not catch up
+                        self._reanchor(now, B)
+                elif late > max(CATCHUP_LIMIT, 2 * B * dt / rtf):
+                    self._report('overrun', f'{late * 1e3:.0f} ms behind schedule; skipping '
+                                 'ahead instead of catching up')
+                    self._reanchor(now, B)
+            u = self._take_control(s, B)
+            self._committed = s + B
+            self._held_fresh = False
+            self._lock_first = False
+            for k in self._msgs:
+                self._msgs[k] = 0
+            return B, self._V, u, timed_out
+
+    def _produce(self, job) -> None:
+        B, V, u, _ = job
+        c0 = time.perf_counter()
+        blk = self._sim.advance(B, crabbing_speed=V, control_force=u)
+        if len(blk.t):
+            self._pub_v.publish(make_block(blk.t, blk.velocity))
+            self._pub_f.publish(make_block(blk.t, blk.friction_force))
+            if self._pub_obs is not None and blk.observer_velocity.shape[0]:
+                self._pub_obs.publish(_multi_block(blk.t, blk.observer_velocity))
+        end = self._sim.sample
+        if self._cfg['publish_clock']:
+            ns = int(round(end * self._dt * 1e9))
+            self._pub_clock.publish(Clock(clock=Time(sec=ns // 10**9, nanosec=ns % 10**9)))
+        elapsed = time.perf_counter() - c0
+        with self._cv:
+            for k in blk.divergences:
+                self._report('divergence', f'|v| exceeded velocity_limit '
+                             f'{self._sim.model.velocity_limit:g} m/s at t = {k * self._dt:.6g}'
+                             f' s; policy {self._sim.model.divergence_policy}: disc restarted '
+                             'from rest' + (' and stream halted' if blk.stopped else ''))
+            if blk.stopped:
+                self._halted = True
+                self._committed = self._sim.sample
+                self._segments.clear()
+            self._blocks += 1
+            p = self._period
+            p['n'] += 1
+            p['sum'] += elapsed
+            p['max'] = max(p['max'], elapsed)
+            p['samples'] += len(blk.t)
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            try:
+                job = self._plan()
+                if job is not None and not self._stop.is_set():
+                    self._produce(job)
+                if time.monotonic() >= self._next_diag:
+                    self._publish_diagnostics()
+            except Exception as err:  # never let the stream die silently
+                if self._stop.is_set() or not self.context.ok():
+                    break
+                with self._cv:
+                    self._report('internal_error', f'{type(err).__name__}: {err}', 'error')
+                time.sleep(0.05)
+
+    # ------------------------------------------------------------------ diagnostics
+    def _control_state(self) -> str:
+        if self._watchdog_tripped:
+            state = 'watchdog timeout (force 0)'
+        elif self._segments:
+            state = 'scheduled blocks'
+        elif self._last_control is not None:
+            state = 'held'
+        else:
+            state = 'none'
+        if self._cfg['lockstep']:
+            state += ', lockstep' + (' waiting' if self._gate_since is not None else '')
+        return state
+
+    def diagnostics_status(self) -> DiagnosticStatus:
+        """The current DiagnosticStatus (also published on /diagnostics); resets the period."""
+        with self._cv:
+            now = time.monotonic()
+            p = self._period
+            wall = max(now - p['start'], 1e-9)
+            rtf = self._cfg['real_time_factor']
+            achieved = p['samples'] * self._dt / wall
+            new = {k: self._counts[k] - p['counts'].get(k, 0) for k in self._counts}
+            problems = [k for k in ('overrun', 'divergence', 'watchdog_timeout',
+                                    'lockstep_timeout', 'internal_error') if new[k]]
+            if any(new[k] for k in self._counts if '.' in k):
+                problems.append('invalid input')
+            behind = rtf > 0 and not self._cfg['lockstep'] and p['n'] and achieved < 0.8 * rtf
+            if behind:
+                problems.append('slower than real_time_factor')
+            if self._halted:
+                level, message = DiagnosticStatus.ERROR, \
+                    'halted after a divergence (divergence_policy stop)'
+            elif problems:
+                level, message = DiagnosticStatus.WARN, ', '.join(problems)
+            else:
+                level, message = DiagnosticStatus.OK, 'streaming'
+            mean = p['sum'] / p['n'] if p['n'] else 0.0
+            origin = self._anchor_wall - self._anchor_sample * self._dt / rtf if rtf > 0 \
+                else float('nan')
+            values = [
+                ('real_time_factor target', f'{rtf:g}'),
+                ('real_time_factor achieved', f'{achieved:.4g}'),
+                ('compute per block mean [ms]', f'{mean * 1e3:.4g}'),
+                ('compute per block max [ms]', f'{p["max"] * 1e3:.4g}'),
+                ('blocks in period', str(p['n'])),
+                ('blocks published', str(self._blocks)),
+                ('samples per block', str(self._B)),
+                ('time_step [s]', f'{self._dt:g}'),
+                ('sim time [s]', f'{self._sim.sample * self._dt:.9g}'),
+                ('crabbing speed V [m/s]', f'{self._V:.6g}'),
+                ('control state', self._control_state()),
+                ('control force held [N]', f'{self._held:.6g}'),
+                ('late control samples', str(self._late_samples)),
+                ('overruns', str(self._counts['overrun'])),
+                ('divergences', str(self._sim.divergence_count)),
+                ('steady clock at sim time 0 [s]', f'{origin:.9f}'),
+            ] + [(k, str(v)) for k, v in self._counts.items()]
+            self._period = {'n': 0, 'sum': 0.0, 'max': 0.0, 'samples': 0, 'start': now,
+                            'counts': dict(self._counts)}
+            self._next_diag = now + self._cfg['diagnostics_period']
+        return DiagnosticStatus(level=level, name=self.get_fully_qualified_name(),
+                                message=message, hardware_id='squeal_ros wheel',
+                                values=[KeyValue(key=k, value=v) for k, v in values])
+
+    def _publish_diagnostics(self) -> None:
+        status = self.diagnostics_status()
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._pub_diag.publish(msg)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``wheel`` (``ros2 run squeal_ros wheel``, ``squeal wheel``)."""
+    rclpy.init(args=argv)
+    node = None
+    code = 0
+    try:
+        node = WheelNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as err:
+        print(f'wheel: invalid parameter: {err}', file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
