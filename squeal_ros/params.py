@@ -13,7 +13,7 @@ Symbols follow Heckl & Abrahams (2000): a, b, d, E, ρ, ν (Section 5.1), η_mn
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 

@@ -7,17 +7,88 @@ refusal with the spec's one-line reason.
 """
 from __future__ import annotations
 
+import math
 from typing import Any, Callable, Iterable
 
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..params import DOUBLE_ARRAY, INT_ARRAY, ParameterError, Spec
-from .wheel import _PTYPE, _typed_default, conform, descriptor_for
+from ..params import (BOOL, DOUBLE, DOUBLE_ARRAY, INT, INT_ARRAY, STRING, ParameterError,
+                      Spec)
 
 __all__ = ['declare_specs', 'watch_specs', 'conform', 'descriptor_for']
+
+_PTYPE = {BOOL: Parameter.Type.BOOL, INT: Parameter.Type.INTEGER,
+          DOUBLE: Parameter.Type.DOUBLE, STRING: Parameter.Type.STRING,
+          INT_ARRAY: Parameter.Type.INTEGER_ARRAY, DOUBLE_ARRAY: Parameter.Type.DOUBLE_ARRAY}
+_ARRAY_TYPES = (Parameter.Type.BYTE_ARRAY, Parameter.Type.BOOL_ARRAY,
+                Parameter.Type.INTEGER_ARRAY, Parameter.Type.DOUBLE_ARRAY,
+                Parameter.Type.STRING_ARRAY)
+
+
+def descriptor_for(spec: Spec) -> ParameterDescriptor:
+    """ROS parameter descriptor of one spec (type, description with unit and range)."""
+    unit = f' Unit: {spec.unit}.' if spec.unit else ''
+    d = ParameterDescriptor(
+        name=spec.name, type=_PTYPE[spec.kind].value,
+        description=f'{spec.description}{unit} Allowed: {spec.range_text()}.',
+        additional_constraints=f'allowed: {spec.range_text()}',
+        read_only=spec.read_only, dynamic_typing=False)
+    if spec.kind == DOUBLE and spec.low is not None and spec.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                     to_value=float(spec.high), step=0.0)]
+    return d
+
+
+def conform(spec: Spec, param: Parameter) -> Parameter:
+    """``param`` converted to the spec's ROS type where the conversion is lossless.
+
+    ``ros2 param set /wheel friction.gamma 20000`` sends an integer, a YAML
+    ``[0, 1]`` for a double array is an integer array and ``[]`` has no element
+    type; these become the declared type.  Anything else is returned unchanged
+    (and refused by the type check with rclpy's reason).
+    """
+    want = _PTYPE[spec.kind]
+    have, value = param.type_, param.value
+    if have == want or have == Parameter.Type.NOT_SET:
+        return param
+    try:
+        if want == Parameter.Type.DOUBLE and have == Parameter.Type.INTEGER:
+            return Parameter(param.name, want, float(value))
+        if want == Parameter.Type.INTEGER and have == Parameter.Type.DOUBLE \
+                and math.isfinite(value) and float(value).is_integer():
+            return Parameter(param.name, want, int(value))
+        if want in (Parameter.Type.DOUBLE_ARRAY, Parameter.Type.INTEGER_ARRAY):
+            conv = float if want == Parameter.Type.DOUBLE_ARRAY else int
+            if have in _ARRAY_TYPES and len(value) == 0:
+                return Parameter(param.name, want, [])
+            if have in (Parameter.Type.INTEGER, Parameter.Type.DOUBLE):
+                value = [value]
+            elif have not in (Parameter.Type.INTEGER_ARRAY, Parameter.Type.DOUBLE_ARRAY):
+                return param
+            out = [conv(x) for x in value]
+            if conv is int and any(float(x) != o for x, o in zip(value, out)):
+                return param
+            return Parameter(param.name, want, out)
+    except (TypeError, ValueError, OverflowError):
+        pass
+    return param
+
+
+def _typed_default(spec: Spec) -> Any:
+    """The spec's default with the Python type its ROS type needs (2 -> 2.0)."""
+    d = spec.default
+    if spec.kind == DOUBLE:
+        return float(d)
+    if spec.kind == INT:
+        return int(d)
+    if spec.kind == DOUBLE_ARRAY:
+        return [float(x) for x in d]
+    if spec.kind == INT_ARRAY:
+        return [int(x) for x in d]
+    return d
 
 
 def declare_specs(node: Node, specs: Iterable[Spec]) -> dict[str, Any]:
