@@ -1,0 +1,242 @@
+"""``demo``: wheel + spectrum + controller in one process, squeal appearing and suppressed.
+
+``squeal demo [--duration S] [--strategy NAME] [--control-on S] [--control-off S]
+[--plot run.png] [--ros-args --params-file config/wheel.yaml]`` (what ``make run``
+runs) starts the three nodes on one executor and prints a status line twice a
+second: simulation time, squeal frequency, level and mode (from the spectrum
+node) and the controller's last action.  The wheel starts squealing on the given
+case; the controller is switched on at ``--control-on`` and off at
+``--control-off`` (simulation time), so the squeal is seen to appear, be
+suppressed and return.  The run ends with a summary of the squeal level in each
+phase and, with ``--plot``, a plot of the whole run.
+
+Strategies are those of the controller node.  ``active`` needs a short loop
+delay, so for it the wheel runs in lockstep with 0.15 ms blocks (slower than real
+time); the others run at the wheel's real_time_factor.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.utilities import remove_ros_args
+from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32MultiArray, String
+
+from ..analysis import analyze_frame
+from ..controller_params import CONTROLLER_STRATEGIES
+from ..params import ParameterError
+from .blocks import BlockError, read_block
+from .controller import ControllerNode
+from .spectrum import SpectrumNode
+from .wheel import WheelNode
+
+QOS_DEPTH = 200
+
+
+class Monitor(Node):
+    """Collects the streams and verdicts the status lines and the summary show."""
+
+    def __init__(self, **kwargs):
+        super().__init__('demo_monitor', **kwargs)
+        self.t: list[np.ndarray] = []
+        self.v: list[np.ndarray] = []
+        self.F: list[np.ndarray] = []
+        self.sim_time = 0.0
+        self.frequency = float('nan')
+        self.level = float('nan')
+        self.mode = (-1, -1)
+        self.squealing = False
+        self.action = 'off'
+        self.create_subscription(Float64MultiArray, 'contact_velocity', self._on_v, QOS_DEPTH)
+        self.create_subscription(Float64MultiArray, 'friction_force', self._on_F, QOS_DEPTH)
+        self.create_subscription(Float64, 'squeal_frequency',
+                                 lambda m: setattr(self, 'frequency', m.data), 10)
+        self.create_subscription(Float64, 'squeal_level',
+                                 lambda m: setattr(self, 'level', m.data), 10)
+        self.create_subscription(Int32MultiArray, 'squeal_mode',
+                                 lambda m: setattr(self, 'mode', tuple(m.data[:2])), 10)
+        self.create_subscription(Bool, 'squealing',
+                                 lambda m: setattr(self, 'squealing', m.data), 10)
+        self.create_subscription(String, 'controller_status', self._on_status, 10)
+
+    def _on_v(self, msg) -> None:
+        try:
+            t, v = read_block(msg)
+        except BlockError:
+            return
+        self.t.append(t)
+        self.v.append(v)
+        self.sim_time = float(t[-1])
+
+    def _on_F(self, msg) -> None:
+        try:
+            self.F.append(read_block(msg)[1])
+        except BlockError:
+            pass
+
+    def _on_status(self, msg) -> None:
+        try:
+            self.action = json.loads(msg.data)['action']
+        except (ValueError, KeyError):
+            self.action = msg.data
+
+    def status_line(self, phase: str) -> str:
+        mode = f'({self.mode[0]},{self.mode[1]})' if self.mode[0] >= 0 else '  -  '
+        level = f'{self.level:5.1f} dB' if self.level >= 0 else ' < 0 dB'
+        return (f't = {self.sim_time:6.2f} s | {self.frequency:7.1f} Hz {level} '
+                f'mode {mode} | {"SQUEAL" if self.squealing else "quiet "} | control {phase}: '
+                f'{self.action}')
+
+    def run(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        t = np.concatenate(self.t) if self.t else np.zeros(0)
+        v = np.concatenate(self.v) if self.v else np.zeros(0)
+        F = np.concatenate(self.F) if self.F else np.zeros(0)
+        n = min(len(t), len(F)) if len(F) else len(t)
+        return t[:n], v[:n], (F[:n] if len(F) else None)
+
+
+def phase_levels(t: np.ndarray, v: np.ndarray, phases: list[tuple[str, float, float]],
+                 tail: float = 0.5) -> list[dict]:
+    """Squeal tone level [dB re 1e-9 m/s] over the last ``tail`` s of each phase."""
+    out = []
+    if len(t) < 2:
+        return out
+    fs = 1.0 / (t[1] - t[0])
+    for name, start, end in phases:
+        sel = (t >= max(start, end - tail)) & (t < end)
+        if sel.sum() < int(0.05 * fs):
+            continue
+        fr = analyze_frame(v[sel], fs)
+        out.append({'phase': name, 'from_s': start, 'to_s': end,
+                    'frequency_hz': fr.frequency_hz, 'tone_level_db': fr.tone_level_db,
+                    'level_db': fr.level_db})
+    return out
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='squeal demo', description=__doc__.split('\n\n')[0])
+    p.add_argument('--duration', type=float, default=16.0, help='simulated seconds (16)')
+    p.add_argument('--strategy', choices=CONTROLLER_STRATEGIES, default='friction_modifier')
+    p.add_argument('--control-on', type=float, default=4.0, help='sim time control starts (4)')
+    p.add_argument('--control-off', type=float, default=11.0,
+                   help='sim time control stops (11); >= duration keeps it on')
+    p.add_argument('--plot', metavar='RUN.png', help='plot of the whole run')
+    p.add_argument('--json', action='store_true', help='print the summary as JSON')
+    return p
+
+
+def run_demo(opts, context=None) -> dict:
+    """Run the demo (nodes on one executor); return the summary dict."""
+    wheel_over = []
+    if opts.strategy == 'active':
+        wheel_over = [Parameter('lockstep', value=True), Parameter('lockstep_timeout', value=2.0),
+                      Parameter('block_duration', value=0.00015)]
+    ctl_over = [Parameter('strategy', value=opts.strategy), Parameter('enabled', value=False),
+                Parameter('release_after', value=3600.0)]
+    kw = {'context': context} if context is not None else {}
+    nodes = []
+    try:
+        wheel = WheelNode(autostart=False, parameter_overrides=wheel_over, **kw)
+        nodes.append(wheel)
+        nodes.append(SpectrumNode(**kw))
+        controller = ControllerNode(parameter_overrides=ctl_over, **kw)
+        nodes.append(controller)
+        monitor = Monitor(**kw)
+        nodes.append(monitor)
+        executor = SingleThreadedExecutor(**kw)
+        for n in nodes:
+            executor.add_node(n)
+        t_settle = time.monotonic()
+        while time.monotonic() - t_settle < 1.0:       # let discovery settle
+            executor.spin_once(timeout_sec=0.02)
+        wheel.start()
+        rtf = wheel.get_parameter('real_time_factor').value or 50.0
+        speed = rtf if opts.strategy != 'active' else 0.05
+        deadline = time.monotonic() + opts.duration / speed * 3 + 30
+        phase, next_line = 'off', 0.0
+        print(f'squeal demo: strategy {opts.strategy}, control on at {opts.control_on:g} s, '
+              f'off at {opts.control_off:g} s, {opts.duration:g} s in all', flush=True)
+        while monitor.sim_time < opts.duration and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
+            t = monitor.sim_time
+            want = 'on' if opts.control_on <= t < opts.control_off else 'off'
+            if want != phase:
+                controller.set_parameters([Parameter('enabled', value=want == 'on')])
+                phase = want
+            if time.monotonic() >= next_line:
+                print(monitor.status_line(phase), flush=True)
+                next_line = time.monotonic() + 0.5
+        wheel.stop()
+        t, v, F = monitor.run()
+        phases = [('before', 0.0, min(opts.control_on, opts.duration)),
+                  ('control on', opts.control_on, min(opts.control_off, opts.duration)),
+                  ('after', opts.control_off, opts.duration)]
+        levels = phase_levels(t, v, [p for p in phases if p[2] > p[1]])
+        summary = {'strategy': opts.strategy, 'simulated_s': monitor.sim_time,
+                   'phases': levels, 'controller_actions': [a['action'] for a in
+                                                            controller.actions]}
+        by = {x['phase']: x['tone_level_db'] for x in levels}
+        if 'before' in by and 'control on' in by:
+            summary['level_drop_db'] = by['before'] - by['control on']
+        if opts.plot and len(t):
+            from ..plotting import plot_run
+            plot_run(opts.plot, t, v, F, modes=wheel.model.modes,
+                     title=f'squeal demo, strategy {opts.strategy}')
+            summary['plot'] = opts.plot
+        return summary
+    finally:
+        for n in nodes:
+            n.destroy_node()
+
+
+def _level(db: float) -> str:
+    # the model has no background noise: a suppressed squeal decays to numerical zero
+    return f'{db:6.1f} dB' if db >= 0 else '  < 0 dB (decayed to rest)'
+
+
+def _print_summary(summary: dict) -> None:
+    print('\nsummary: squeal tone level in the last 0.5 s of each phase (dB re 1e-9 m/s)')
+    for p in summary['phases']:
+        print(f"  {p['phase']:<11} {p['from_s']:6.2f}-{p['to_s']:6.2f} s: "
+              f"{p['frequency_hz']:7.1f} Hz, {_level(p['tone_level_db'])}")
+    if 'level_drop_db' in summary:
+        drop = summary['level_drop_db']
+        text = f'{drop:.1f} dB' if drop < 200 else 'more than 200 dB (to rest)'
+        print(f"  control ({summary['strategy']}) lowered the squeal by {text}")
+    for a in summary['controller_actions']:
+        print(f'  controller: {a}')
+    if 'plot' in summary:
+        print(f"  plot: {summary['plot']}")
+
+
+def main(args=None) -> int:
+    """Entry point of ``demo`` / ``squeal demo`` / ``make run``."""
+    args = sys.argv if args is None else args
+    opts = _parser().parse_args(remove_ros_args(args)[1:])
+    rclpy.init(args=args)
+    code = 0
+    try:
+        summary = run_demo(opts)
+        if opts.json:
+            print(json.dumps(summary, indent=2))
+        else:
+            _print_summary(summary)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as err:
+        print(f'demo: invalid parameter: {err}', file=sys.stderr)
+        code = 2
+    finally:
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
