@@ -1,0 +1,149 @@
+"""Controllers closing the loop around the wheel (issue: controllers and demo)."""
+import time
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from std_msgs.msg import Bool, Float64MultiArray
+
+from squeal_ros.nodes.blocks import read_block
+from squeal_ros.nodes.controller import ControllerNode
+from squeal_ros.nodes.demo import run_demo
+from squeal_ros.nodes.wheel import WheelNode
+
+P = Parameter
+
+
+def demo(ctx, strategy, duration, on, off):
+    return run_demo(SimpleNamespace(strategy=strategy, duration=duration, control_on=on,
+                                    control_off=off, plot=None), context=ctx)
+
+
+def levels(summary):
+    return {p['phase']: p['tone_level_db'] for p in summary['phases']}
+
+
+@pytest.mark.parametrize('strategy', ['friction_modifier', 'crabbing_speed', 'dither'])
+def test_operational_and_dither_strategies_suppress_and_release(ros_context, strategy):
+    summary = demo(ros_context, strategy, duration=3.0, on=1.0, off=2.0)
+    lv = levels(summary)
+    assert lv['before'] > 80                               # fig8b squeals, ~91 dB
+    assert lv['before'] - lv['control on'] >= 20           # suppressed by >= 20 dB
+    assert lv['after'] == pytest.approx(lv['before'], abs=3)   # returns when disabled
+    assert summary['simulated_s'] >= 3.0
+
+
+def test_active_feedback_in_lockstep_suppresses_and_releases(ros_context):
+    summary = demo(ros_context, 'active', duration=0.75, on=0.25, off=0.5)
+    lv = levels(summary)
+    assert lv['before'] > 80
+    assert lv['before'] - lv['control on'] >= 20
+    assert lv['after'] == pytest.approx(lv['before'], abs=3)
+
+
+def _lockstep_run(ctx, seconds, name):
+    wheel = WheelNode(context=ctx, autostart=False, parameter_overrides=[
+        P('lockstep', value=True), P('real_time_factor', value=0.0),
+        P('block_duration', value=0.00015), P('lockstep_timeout', value=5.0)])
+    ctl = ControllerNode(context=ctx, parameter_overrides=[
+        P('strategy', value='active'), P('target_frequency', value=6460.0)])
+    sink = rclpy.create_node(f'sink_{name}', context=ctx)
+    got = []
+    sink.create_subscription(Float64MultiArray, 'contact_velocity',
+                             lambda m: got.append(read_block(m)), 500)
+    ex = SingleThreadedExecutor(context=ctx)
+    for n in (wheel, ctl, sink):
+        ex.add_node(n)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.0:
+        ex.spin_once(timeout_sec=0.02)
+    wheel.start()
+    deadline = time.monotonic() + 60
+    while (not got or got[-1][0][-1] < seconds) and time.monotonic() < deadline:
+        ex.spin_once(timeout_sec=0.02)
+    wheel.stop()
+    counts = wheel.counts()
+    ex.shutdown()
+    for n in (wheel, ctl, sink):
+        n.destroy_node()
+    return np.concatenate([g[0] for g in got]), np.concatenate([g[1] for g in got]), counts
+
+
+def test_lockstep_closed_loop_is_deterministic(ros_context):
+    t1, v1, c1 = _lockstep_run(ros_context, 0.1, 'a')
+    t2, v2, c2 = _lockstep_run(ros_context, 0.1, 'b')
+    n = min(len(v1), len(v2))
+    assert n >= int(0.1 / 6e-6)
+    assert c1['lockstep_timeout'] == 0 and c2['lockstep_timeout'] == 0
+    assert np.array_equal(t1[:n], t2[:n]) and np.array_equal(v1[:n], v2[:n])
+
+
+def test_controller_survives_a_missing_wheel_and_a_wheel_restart(ros_context):
+    ctl = ControllerNode(context=ros_context, parameter_overrides=[
+        P('strategy', value='friction_modifier'), P('trigger_hold', value=0.0),
+        P('target_node', value='no_such_wheel')])
+    src = rclpy.create_node('squeal_source', context=ros_context)
+    pub = src.create_publisher(Bool, 'squealing', 10)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(ctl)
+    ex.add_node(src)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.5:
+        pub.publish(Bool(data=True))
+        start = time.monotonic()
+        ex.spin_once(timeout_sec=0.05)
+        assert time.monotonic() - start < 1.0          # never blocks on the absent wheel
+    assert ctl.counts['service_unavailable'] >= 1 and not ctl.acting
+    ex.remove_node(ctl)
+    ctl.destroy_node()
+    # active controller: the wheel goes away and comes back (time restarts at 0)
+    ctl = ControllerNode(context=ros_context, parameter_overrides=[
+        P('strategy', value='active'), P('target_frequency', value=6460.0)])
+    ex.add_node(ctl)
+    for round_ in range(2):
+        wheel = WheelNode(context=ros_context, parameter_overrides=[
+            P('real_time_factor', value=1.0)])
+        ex.add_node(wheel)
+        sent = ctl.counts['blocks_sent']
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 1.5:
+            ex.spin_once(timeout_sec=0.02)
+        assert ctl.counts['blocks_sent'] > sent + 20
+        wheel.stop()
+        ex.remove_node(wheel)
+        wheel.destroy_node()
+    assert ctl.counts['gap'] >= 1                      # the restart was seen and handled
+    ex.shutdown()
+    ctl.destroy_node()
+    src.destroy_node()
+
+
+def test_killed_controller_does_not_hang_a_lockstep_wheel(ros_context):
+    wheel = WheelNode(context=ros_context, autostart=False, parameter_overrides=[
+        P('lockstep', value=True), P('lockstep_timeout', value=0.05),
+        P('block_duration', value=0.001), P('real_time_factor', value=0.0)])
+    ctl = ControllerNode(context=ros_context, parameter_overrides=[
+        P('strategy', value='active'), P('target_frequency', value=6460.0)])
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(wheel)
+    ex.add_node(ctl)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.0:
+        ex.spin_once(timeout_sec=0.02)
+    wheel.start()
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.0:
+        ex.spin_once(timeout_sec=0.02)
+    ex.remove_node(ctl)
+    ctl.destroy_node()
+    before = wheel.counts()['lockstep_timeout']
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.0:
+        ex.spin_once(timeout_sec=0.02)
+    assert wheel.counts()['lockstep_timeout'] > before + 5     # advances on timeouts
+    wheel.stop()
+    ex.shutdown()
+    wheel.destroy_node()
