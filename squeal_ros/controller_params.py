@@ -42,6 +42,9 @@ CONTROLLER_SPECS = (
     Spec('min_delay', DOUBLE, 0.0, 's',
          'Active control: smallest loop delay; the delay used is the first whole number of '
          'target periods >= max(min_delay, one block).', low=0.0, high=1.0, group='controller'),
+    Spec('force_limit', DOUBLE, 100.0, 'N',
+         'Actuator saturation of the active and dither forces: |u| <= force_limit.',
+         low=0.0, low_open=True, high=1e4, group='controller'),
     Spec('dither_frequency', DOUBLE, 30000.0, 'Hz',
          'Dither: frequency of the open-loop force (above the squeal band, below Nyquist).',
          low=0.0, low_open=True, high=1e6, group='controller'),

@@ -238,6 +238,7 @@ class ControllerNode(Node):
                                                       * t_next)
         else:
             u = self._active_force(v, n, dt)
+        u = np.clip(u, -self.cfg['force_limit'], self.cfg['force_limit'])
         self._force_pub.publish(make_block(t_next, u))
         self.counts['blocks_sent'] += 1
         acting = bool(self.cfg['enabled'] and np.any(u != 0))
