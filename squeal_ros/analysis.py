@@ -37,6 +37,7 @@ References
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 from typing import Any, NamedTuple, Sequence
@@ -175,10 +176,34 @@ def welch_psd(x: Any, fs: float, *, segment_duration: float = 0.02, overlap: flo
     overlap = _fraction('overlap', overlap)
     nperseg = min(x.size, max(8, int(round(segment_duration * fs))))
     noverlap = min(nperseg - 1, int(round(overlap * nperseg)))
-    f, psd = signal.welch(x, fs, window=window, nperseg=nperseg, noverlap=noverlap,
-                          detrend='constant', return_onesided=True, scaling='density',
-                          average='mean')
-    return f, psd
+    # = signal.welch(x, fs, window=window, nperseg=nperseg, noverlap=noverlap,
+    #               detrend='constant', return_onesided=True, scaling='density',
+    #               average='mean'), computed directly: the same numbers to rounding,
+    # about 3x faster (no ShortTimeFFT set-up per call; the spectrum node calls this
+    # 20 times a second)
+    try:
+        win = _segment_window(window, nperseg)
+    except TypeError:          # unhashable: explicit window values, as welch accepts them
+        win = np.asarray(window, dtype=float)
+        if win.shape != (nperseg,):
+            raise ValueError(f'window has {win.size} values for segments of {nperseg} '
+                             'samples') from None
+    step = nperseg - noverlap
+    count = (x.size - noverlap) // step
+    segments = np.lib.stride_tricks.sliding_window_view(x, nperseg)[::step][:count]
+    segments = (segments - segments.mean(axis=1, keepdims=True)) * win
+    spec = fft.rfft(segments, axis=1)
+    psd = (spec.real ** 2 + spec.imag ** 2).mean(axis=0) / (fs * float(np.dot(win, win)))
+    psd[1:nperseg - nperseg // 2] *= 2.0   # one-sided: all but DC (and Nyquist, even n)
+    return fft.rfftfreq(nperseg, 1.0 / fs), psd
+
+
+@functools.lru_cache(maxsize=16)
+def _segment_window(window: str | tuple, nperseg: int) -> np.ndarray:
+    """Periodic window of ``nperseg`` samples (:func:`scipy.signal.get_window`), cached."""
+    win = np.asarray(signal.get_window(window, nperseg), dtype=float)
+    win.flags.writeable = False
+    return win
 
 
 def velocity_level_db(power: Any) -> np.ndarray | float:

@@ -253,12 +253,8 @@ def _cmd_analyze(args) -> int:
 
 def schema_rows(group: str | None = None) -> list[dict]:
     """Every registered parameter spec as a dict (all node groups loaded)."""
-    from . import controller_params, node_params  # noqa: F401  (register their specs)
+    from . import node_params  # noqa: F401  (registers every node's specs)
     from .params import SPEC_BY_NAME
-    try:
-        from . import spectrum_params  # noqa: F401
-    except ImportError:
-        pass
     return [{'name': s.name, 'group': s.group, 'type': s.kind, 'default': s.default,
              'unit': s.unit, 'allowed': s.range_text(), 'read_only': s.read_only,
              'description': s.description}

@@ -36,3 +36,7 @@ WHEEL_SPECS = (
 )
 
 register(*WHEEL_SPECS)
+
+# the other nodes' groups live in their own modules; registering them here means
+# every params file may carry any node's parameters
+from . import controller_params, spectrum_params  # noqa: E402,F401

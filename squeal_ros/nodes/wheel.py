@@ -12,6 +12,7 @@ topic                        type                             content
 ``contact_velocity``  (out)  std_msgs/Float64MultiArray       block: t [s], v [m/s]
 ``friction_force``    (out)  std_msgs/Float64MultiArray       block: t [s], F(v)+u [N]
 ``observer_velocity`` (out)  std_msgs/Float64MultiArray       t and one row per observer
+``feedback_force``    (out)  std_msgs/Float64MultiArray       block: t [s], built-in feedback u [N]
 ``/clock``            (out)  rosgraph_msgs/Clock              sim time at block end
 ``/diagnostics``      (out)  diagnostic_msgs/DiagnosticArray  one status, ~diagnostics_period
 ``crabbing_speed``    (in)   std_msgs/Float64                 V [m/s], from the next sample
@@ -351,6 +352,7 @@ class WheelNode(Node):
         # interfaces
         self._pub_v = self.create_publisher(Float64MultiArray, 'contact_velocity', BLOCK_QOS)
         self._pub_f = self.create_publisher(Float64MultiArray, 'friction_force', BLOCK_QOS)
+        self._pub_fb = self.create_publisher(Float64MultiArray, 'feedback_force', BLOCK_QOS)
         self._pub_obs = None
         if model.modes.g_observers.shape[0]:
             self._pub_obs = self.create_publisher(Float64MultiArray, 'observer_velocity',
@@ -681,6 +683,8 @@ class WheelNode(Node):
             self._pub_f.publish(make_block(blk.t, blk.friction_force))
             if self._pub_obs is not None and blk.observer_velocity.shape[0]:
                 self._pub_obs.publish(_multi_block(blk.t, blk.observer_velocity))
+            if self._sim.model.feedback is not None:
+                self._pub_fb.publish(make_block(blk.t, blk.feedback_force))
         end = self._sim.sample
         if self._cfg['publish_clock']:
             ns = int(round(end * self._dt * 1e9))

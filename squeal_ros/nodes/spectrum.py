@@ -1,0 +1,1156 @@
+"""The ``spectrum`` node: spectra, one-third-octave bands and squeal verdicts of a wheel.
+
+A thin adapter around :mod:`squeal_ros.analysis` (the same code as ``squeal
+analyze``): it keeps a sliding window of the streamed blocks, runs
+:func:`~squeal_ros.analysis.analyze_frame` on it at ``publish_rate`` and
+publishes what the analysis finds.  No spectral estimation lives here.
+
+Topics (names relative, so ``-r __ns:=/bogie1/wheel_l`` and remapping work)
+--------------------------------------------------------------------------
+==============================  ==============================  ==============================
+topic                           type                            content
+==============================  ==============================  ==============================
+``contact_velocity``    (in)    std_msgs/Float64MultiArray      block: t [s], v [m/s]
+``friction_force``      (in)    std_msgs/Float64MultiArray      block: t [s], F [N]
+``spectrum``            (out)   std_msgs/Float64MultiArray      2 x nbins: f [Hz]; L_v [dB re
+                                                                (1e-9 m/s)^2/Hz]
+``friction_spectrum``   (out)   std_msgs/Float64MultiArray      2 x nbins: f [Hz]; L_F [dB re
+                                                                1 N^2/Hz]
+``third_octave_bands``  (out)   std_msgs/Float64MultiArray      2 x nbands: exact mid-band f_m
+                                                                [Hz]; band level [dB re 1e-9 m/s]
+``squeal_frequency``    (out)   std_msgs/Float64                dominant peak, refined [Hz]
+``squeal_level``        (out)   std_msgs/Float64                level of that tone [dB re 1e-9 m/s]
+``squealing``           (out)   std_msgs/Bool                   hysteresis verdict
+``squeal_mode``         (out)   std_msgs/Int32MultiArray        [m, n] of the matched disc mode,
+                                                                [-1, -1] when none
+``/diagnostics``        (out)   diagnostic_msgs/DiagnosticArray one status, ~diagnostics_period
+==============================  ==============================  ==============================
+
+Array layouts.  ``spectrum``, ``friction_spectrum`` and ``third_octave_bands``
+are row-major 2-D arrays: ``layout.dim[0]`` label ``channel``, size 2, stride
+2·N; ``layout.dim[1]`` label ``bin`` (``band`` for the bands), size N, stride N;
+``data_offset`` 0; ``data`` = [row 0 (frequencies) …, row 1 (levels) …], so in
+Foxglove ``/spectrum.data[k]`` is the frequency and ``/spectrum.data[N + k]``
+the level of bin k.  The spectra hold the Welch bins in [fmin, fmax]; the bands
+are IEC 61260-1 base-10 bands from the one containing fmin up to the one
+containing fmax (exact mid-band frequencies 1000·10^(x/10) Hz; the nominal
+values 6300, 8000 … are for labels).  ``squeal_mode`` has one dim, label
+``m_n``, size 2.  Levels are 10 log10 of mean squares over the reference, v_ref
+= 1e-9 m/s (ISO 1683) and 1 N for the force; a level below -300 dB (no power
+at all, -inf) is sent as -300 so that every value is finite.
+
+Everything is published once per analysis, i.e. for each window, whether or
+not the wheel squeals: ``squeal_frequency``/``squeal_level``/``squeal_mode``
+describe the dominant peak of the window (NaN frequency for a window without
+any power); ``squealing`` says whether that peak is a squeal.
+
+Analysis (same code and definitions as ``squeal analyze``)
+----------------------------------------------------------
+* Welch PSD (:func:`scipy.signal.welch`): segments of ``segment_duration``
+  (nperseg = round(segment_duration/Δt)), ``segment_overlap``, periodic
+  ``welch_window`` (default Hann), each segment's mean removed, one-sided
+  density scaling ((m/s)²/Hz; ∫ psd df = mean square), segments averaged.
+* Peak: highest bin in [fmin, fmax], refined by Gaussian interpolation.
+* ``squeal_level``: the PSD integrated over ±3 bins around the peak.
+* Prominence: one-third-octave method (ISO 1996-2 Annex K), band level minus the
+  mean of the two adjacent band levels.
+* ``squealing``: :class:`~squeal_ros.analysis.SquealDetector`, on at
+  prominence >= ``detector.on_prominence`` and overall level >=
+  ``detector.min_level`` held ``detector.on_hold``; off at prominence <
+  ``detector.off_prominence`` or level < ``detector.min_level`` held
+  ``detector.off_hold`` (hold times in simulation time, between window ends).
+* ``squeal_mode``: :func:`~squeal_ros.analysis.match_mode` of the peak against
+  the disc's free frequencies f_mn within ``mode_tolerance`` (relative).
+
+Windowing and timing
+--------------------
+The time base is **simulation time**, the sample times inside the blocks: an
+analysis is due every 1/``publish_rate`` s of stream time, and it runs in the
+handling of the first block whose last sample reaches the due time, over the
+newest ``window_duration`` s of samples (window end = that sample).  So the
+output is deterministic (independent of CPU load and of the wheel's
+real_time_factor) and follows the stream: no blocks, no output.  At real time
+the node publishes at publish_rate per wall second.  Consecutive windows
+overlap by 1 - 1/(publish_rate·window_duration) (0 for the defaults 10 Hz and
+0.1 s: back to back; a negative value means stretches between windows are not
+analysed).  ``max_analysis_rate`` caps analyses per steady-clock second (a wheel
+far faster than real time would otherwise cost publish_rate × its speed-up):
+due windows over the cap are skipped and counted, never queued.
+
+Per block the work is O(block): the samples are copied into a ring buffer of
+round(window_duration/Δt) samples; the window is made contiguous only when it
+is analysed.  The first analysis after a start or reset needs a full window.
+
+Gaps, Δt changes and bad blocks
+-------------------------------
+Each stream (contact_velocity, friction_force) has its own window.  A block
+continues the window when its t_0 is the last sample time plus Δt (within
+Δt/4).  Otherwise the window is **reset** (emptied, never zero-filled or
+spliced: a spliced window would show the discontinuity as a broadband click and
+a wrong prominence), the reason is logged and counted:
+
+* ``gap``: t_0 lies k·Δt later, k >= 2 (k - 1 samples, e.g. a dropped block);
+* ``misaligned``: t_0 is later by a non-integer number of samples;
+* ``time_jump_back``: t_0 is not after the last sample (the wheel restarted, a
+  bag loops); the squeal detector starts afresh too;
+* ``dt_change``: the block's Δt = (t_{N-1} - t_0)/(N-1) differs from the
+  window's by more than 1e-4 relative: 'sample interval changed from X to Y
+  s, window reset' (a block of one sample cannot show its Δt and is judged
+  against the window's).
+
+No window ever spans a gap, so every published spectrum is of gap-free data;
+after a reset the next output comes one window later (``squealing`` keeps its
+value meanwhile).  Block sizes may change from block to block.  Blocks that
+break the contract (:func:`~squeal_ros.nodes.blocks.read_block`: ``malformed``,
+``no_time``, ``non_finite``, ``non_monotonic``; here also ``non_uniform``, times
+not evenly spaced) are dropped, counted per kind and logged at most once per 5
+s per kind; the next good block then usually shows a gap.
+
+Modal set
+---------
+The node declares the model parameters that fix the modes (``disc.*``,
+``modes.*``, ``contact.*``, ``observers.*``) with the wheel's names, units and
+checks, so ``--params-file config/wheel.yaml`` gives it the wheel's modes.
+With ``wheel_node`` set (e.g. ``wheel``), it reads those parameters from that
+node's ``get_parameters`` service instead: asynchronously (never blocking
+the stream), retried every second until it answers, and again whenever
+``/parameter_events`` shows one of them changed on that node.  Until then, or
+if the answer is invalid, its own parameters apply; diagnostics say which.
+
+Blocks in a thread
+------------------
+An executor wake-up costs ~0.5 ms of Python here, 200 blocks/s alone would be
+10 % of a core.  With ``stream_thread`` (default) the two block subscriptions
+belong to a callback group the executor never runs; a dedicated thread waits
+on them with its own rcl wait set (the mechanism of
+:func:`rclpy.wait_for_message`) and takes every queued message, at well under
+half the cost (benchmarks/bench_spectrum.py: about 8 % of a core in all against
+about 21 % with executor callbacks).  Parameter services, the modal-set client
+and diagnostics stay on the executor; changes are handed to the thread under a
+lock and take effect between blocks.  ``stream_thread`` false uses ordinary executor callbacks.
+
+QoS: blocks RELIABLE, KEEP_LAST 100, VOLATILE (the wheel's; a subscriber more
+than 100 blocks behind loses the oldest and sees a gap).  Outputs RELIABLE,
+KEEP_LAST 10; ``/diagnostics`` the default QoS.
+"""
+from __future__ import annotations
+
+import array
+import collections
+import contextlib
+import dataclasses
+import math
+import sys
+import threading
+import time
+from typing import Any
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterEvent
+from rcl_interfaces.srv import GetParameters, ListParameters
+from rclpy.callback_groups import CallbackGroup
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import parameter_value_to_python
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_profile_parameter_events)
+from std_msgs.msg import (Bool, Float64, Float64MultiArray, Int32MultiArray,
+                          MultiArrayDimension)
+
+from .. import node_params  # noqa: F401  (registers diagnostics_period)
+from .. import spectrum_params
+from ..analysis import (SquealDetector, analyze_frame, match_mode, spectrum_level_db,
+                        welch_psd)
+from ..model import ModalSet, build_modal_set
+from ..params import SPEC_BY_NAME, ParameterError, Spec, defaults
+from .blocks import BlockError, read_block
+from .ros_params import declare_specs, watch_specs
+
+#: the two input streams, in the order of the diagnostics
+STREAMS = ('contact_velocity', 'friction_force')
+#: contract violations counted per stream (read_block's kinds and non_uniform)
+INVALID_KINDS = ('malformed', 'no_time', 'non_finite', 'non_monotonic', 'non_uniform')
+#: reasons of a window reset, counted per stream
+RESET_KINDS = ('gap', 'misaligned', 'time_jump_back', 'dt_change')
+#: other problems (not per stream)
+OTHER_KINDS = ('analysis_error', 'fmax_clipped', 'wheel_node.unavailable',
+               'wheel_node.invalid', 'internal_error')
+
+BLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+OUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)
+
+#: published instead of levels below it (and of -inf)
+LEVEL_FLOOR_DB = -300.0
+#: seconds between two log lines of one kind of problem
+LOG_THROTTLE = 5.0
+#: relative change of Δt that counts as a new sample interval
+DT_RTOL = 1e-4
+#: a block continues the window when t_0 - t_last is within this many Δt of Δt
+CONTINUITY_TOL = 0.25
+#: steady seconds after which an unanswered get_parameters request is abandoned
+SERVICE_TIMEOUT = 5.0
+#: shortest steady time between two wake-ups of the stream thread [s]: it then takes
+#: all queued blocks at once (2 per topic at real time), fewer wake-ups; far below
+#: the 1 s of blocks the KEEP_LAST 100 queue holds
+STREAM_BATCH_PERIOD = 0.02
+#: analyses kept for :meth:`SpectrumNode.frames`
+FRAME_HISTORY = 2000
+
+
+def node_specs() -> list[Spec]:
+    """The specs the spectrum node declares: its own, the modal ones, diagnostics_period."""
+    modal = [s for s in SPEC_BY_NAME.values()
+             if s.group == 'model' and s.name.startswith(spectrum_params.MODAL_PREFIXES)]
+    return list(spectrum_params.SPECTRUM_SPECS) + modal + [SPEC_BY_NAME['diagnostics_period']]
+
+
+def modal_names() -> list[str]:
+    """Names of the model parameters that fix the modal set."""
+    return [s.name for s in SPEC_BY_NAME.values()
+            if s.group == 'model' and s.name.startswith(spectrum_params.MODAL_PREFIXES)]
+
+
+def modal_set_from(values: dict[str, Any]) -> ModalSet:
+    """The modal set of (validated) modal parameters, defaults for the rest."""
+    full = defaults('model')
+    full.update({k: v for k, v in values.items() if k in full})
+    return build_modal_set(full)[0]
+
+
+def check_settings(values: dict[str, Any]) -> str | None:
+    """One-line reason why these spectrum parameters do not fit together, or None."""
+    if values['segment_duration'] > values['window_duration']:
+        return (f'window_duration: {values["window_duration"]:g} s is shorter than one Welch '
+                f'segment (segment_duration {values["segment_duration"]:g} s); allowed: '
+                f'>= segment_duration')
+    if values['fmax'] <= values['fmin']:
+        return (f'fmax: {values["fmax"]:g} Hz is not above fmin ({values["fmin"]:g} Hz); '
+                f'allowed: > fmin')
+    try:
+        SquealDetector(values['detector.on_prominence'], values['detector.off_prominence'],
+                       values['detector.min_level'], values['detector.on_hold'],
+                       values['detector.off_hold'])
+    except ValueError as err:
+        return (f'detector.off_prominence: {err}; allowed: <= detector.on_prominence'
+                if 'off_threshold' in str(err) else f'detector: {err}')
+    return None
+
+
+@dataclasses.dataclass(frozen=True)
+class Settings:
+    """The analysis settings in force (an immutable snapshot handed to the stream)."""
+
+    window_duration: float
+    hop: float
+    segment_duration: float
+    segment_overlap: float
+    welch_window: str
+    fmin: float
+    fmax: float
+    on_prominence: float
+    off_prominence: float
+    min_level: float
+    on_hold: float
+    off_hold: float
+    mode_tolerance: float
+    max_analysis_rate: float
+
+    @classmethod
+    def from_values(cls, v: dict[str, Any]) -> 'Settings':
+        return cls(v['window_duration'], 1.0 / v['publish_rate'], v['segment_duration'],
+                   v['segment_overlap'], v['welch_window'], v['fmin'], v['fmax'],
+                   v['detector.on_prominence'], v['detector.off_prominence'],
+                   v['detector.min_level'], v['detector.on_hold'], v['detector.off_hold'],
+                   v['mode_tolerance'], v['max_analysis_rate'])
+
+
+class Window:
+    """Sliding window of one uniformly sampled stream, fed block by block (no ROS).
+
+    A ring buffer of ``round(duration/Δt)`` samples (at least 8).  :meth:`push`
+    appends a block in O(block) and resets the window when the block does not
+    continue the stream (see the module docstring); :meth:`due` says whether
+    an analysis is due, :meth:`data` returns the window in time order.
+    """
+
+    def __init__(self, duration: float, hop: float):
+        self.duration = float(duration)
+        self.hop = float(hop)
+        self.dt: float | None = None
+        self.t_last: float | None = None
+        self.capacity = 0
+        self._buf = np.zeros(0)
+        self._pos = 0
+        self.filled = 0
+        self.next_due = math.inf
+        self._pending: tuple[float, float] | None = None   # a lone first sample
+        self.resets = 0
+
+    # -------------------------------------------------------------- state
+    @property
+    def t_start(self) -> float:
+        """Time of the oldest sample in the window [s] (NaN when empty)."""
+        if not self.filled or self.t_last is None or self.dt is None:
+            return math.nan
+        return self.t_last - (self.filled - 1) * self.dt
+
+    @property
+    def full(self) -> bool:
+        return self.capacity > 0 and self.filled >= self.capacity
+
+    def _clear(self) -> None:
+        self.filled = 0
+        self._pos = 0
+        self.next_due = math.inf
+        self._pending = None
+
+    def _allocate(self) -> None:
+        self.capacity = max(8, int(round(self.duration / self.dt)))
+        self._buf = np.zeros(self.capacity)
+        self._clear()
+
+    def configure(self, duration: float, hop: float) -> None:
+        """New window length and hop, keeping the newest samples (no reset)."""
+        self.hop = float(hop)
+        if duration == self.duration:
+            return
+        self.duration = float(duration)
+        if self.dt is None:
+            return
+        keep = self.data() if self.filled else np.zeros(0)
+        t_last = self.t_last
+        self._allocate()
+        if keep.size:
+            self._write(keep[-self.capacity:])
+            self.t_last = t_last
+            self._schedule_after_refill()
+
+    def _schedule_after_refill(self) -> None:
+        if self.full:
+            self.next_due = self.t_last
+        else:
+            self.next_due = self.t_last + (self.capacity - self.filled) * self.dt
+
+    # -------------------------------------------------------------- feeding
+    def push(self, t: np.ndarray, x: np.ndarray) -> list[tuple[str, str]]:
+        """Append one block; return the resets it caused as (kind, message) pairs.
+
+        Raises
+        ------
+        BlockError
+            kind ``non_uniform`` when the block's sample times are not evenly
+            spaced (the block is then ignored).
+        """
+        n = int(t.size)
+        step = None
+        if n >= 2:
+            step = float(t[-1] - t[0]) / (n - 1)
+            if n > 2:
+                dev = float(np.max(np.abs(np.diff(t) - step)))
+                if dev > 1e-3 * step:
+                    raise BlockError('non_uniform', f'sample steps vary by {dev:.3g} s around '
+                                     f'{step:.6g} s')
+        t0 = float(t[0])
+        events: list[tuple[str, str]] = []
+        if self.t_last is not None and t0 <= self.t_last:
+            events.append(('time_jump_back', f'block starts at t = {t0:.9g} s, not after the '
+                           f'last sample at {self.t_last:.9g} s (stream restarted?); '
+                           'window reset'))
+            self._clear()
+            self.t_last = None
+            if step is not None:
+                self._set_dt(step)
+        elif self.dt is not None and step is not None \
+                and abs(step - self.dt) > DT_RTOL * self.dt:
+            events.append(('dt_change', f'sample interval changed from {self.dt:.6g} to '
+                           f'{step:.6g} s, window reset'))
+            self._set_dt(step)
+            self.t_last = None
+        elif self.dt is not None and self.t_last is not None:
+            steps = (t0 - self.t_last) / self.dt
+            if abs(steps - 1.0) > CONTINUITY_TOL:
+                k = int(round(steps))
+                if abs(steps - k) <= CONTINUITY_TOL:
+                    events.append(('gap', f'gap of {k - 1} samples '
+                                   f'({(k - 1) * self.dt:.6g} s) before t = {t0:.9g} s; '
+                                   'window reset'))
+                else:
+                    events.append(('misaligned', f'block starts {t0 - self.t_last:.6g} s '
+                                   f'after the last sample, not a whole number of '
+                                   f'dt = {self.dt:.6g} s; window reset'))
+                self._clear()
+                self.t_last = None
+        if self.dt is None:
+            if step is None and self._pending is None:
+                self._pending = (t0, float(x[0]))       # wait for a second sample
+                self.t_last = t0
+                return events
+            pending, self._pending = self._pending, None
+            if step is None:
+                step = t0 - pending[0]
+            self._set_dt(step)
+            if pending is not None and abs((t0 - pending[0]) / step - 1.0) <= CONTINUITY_TOL:
+                self._write(np.array([pending[1]]))
+                self.t_last = pending[0]
+        self.resets += len(events)
+        was_empty = self.filled == 0
+        self._write(x)
+        self.t_last = float(t[-1])
+        if was_empty or self.next_due == math.inf:
+            self._schedule_after_refill()
+        return events
+
+    def _set_dt(self, dt: float) -> None:
+        self.dt = float(dt)
+        self._allocate()
+
+    def _write(self, x: np.ndarray) -> None:
+        c, n = self.capacity, x.size
+        if n >= c:
+            self._buf[:] = x[n - c:]
+            self._pos = 0
+            self.filled = c
+            return
+        end = self._pos + n
+        if end <= c:
+            self._buf[self._pos:end] = x
+        else:
+            k = c - self._pos
+            self._buf[self._pos:] = x[:k]
+            self._buf[:n - k] = x[k:]
+        self._pos = end % c
+        self.filled = min(c, self.filled + n)
+
+    # -------------------------------------------------------------- analysis
+    def due(self) -> bool:
+        """True when the window is full and its end reached the next due time."""
+        return self.full and self.t_last >= self.next_due - 0.5 * self.dt
+
+    def advance(self) -> None:
+        """Schedule the next analysis one hop after the last due time (past t_last)."""
+        limit = self.t_last + 0.5 * self.dt
+        if self.next_due <= limit:
+            self.next_due += (math.floor((limit - self.next_due) / self.hop) + 1) * self.hop
+
+    def data(self) -> np.ndarray:
+        """The window's samples in time order (a copy)."""
+        if self.filled < self.capacity:
+            return self._buf[:self.filled].copy()
+        return np.concatenate((self._buf[self._pos:], self._buf[:self._pos]))
+
+
+@dataclasses.dataclass(frozen=True)
+class Frame:
+    """What one analysis of the velocity window found (also kept in :meth:`frames`)."""
+
+    t_start: float
+    t_end: float
+    frequency_hz: float
+    tone_level_db: float
+    level_db: float
+    prominence_db: float
+    squealing: bool
+    mode: tuple[int, int] | None
+    fmax_hz: float
+
+
+class _NeverExecuted(CallbackGroup):
+    """Callback group the executor never waits on (the stream thread takes its entities)."""
+
+    def can_execute(self, entity) -> bool:
+        return False
+
+    def beginning_execution(self, entity) -> bool:
+        return False
+
+    def ending_execution(self, entity) -> None:
+        pass
+
+
+def _array_2d(row0: np.ndarray, row1: np.ndarray, label: str) -> Float64MultiArray:
+    n = int(row0.size)
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label='channel', size=2, stride=2 * n),
+                      MultiArrayDimension(label=label, size=n, stride=n)]
+    msg.layout.data_offset = 0
+    buf = np.concatenate((np.asarray(row0, dtype=np.float64),
+                          np.asarray(row1, dtype=np.float64)))
+    msg.data = array.array('d', buf.tobytes())
+    return msg
+
+
+def _floor(levels: np.ndarray) -> np.ndarray:
+    return np.maximum(np.nan_to_num(np.asarray(levels, dtype=float), nan=LEVEL_FLOOR_DB,
+                                    neginf=LEVEL_FLOOR_DB), LEVEL_FLOOR_DB)
+
+
+class _Stream:
+    """Per-topic state: window and counters."""
+
+    def __init__(self, name: str, settings: Settings):
+        self.name = name
+        self.window = Window(settings.window_duration, settings.hop)
+        self.taken = 0          # messages handled completely, valid or not
+        self.blocks = 0         # valid blocks
+        self.samples = 0
+        self.counts = {k: 0 for k in INVALID_KINDS + RESET_KINDS}
+        self.analyses = 0
+        self.skipped = 0
+        self.last_analysis_wall = -math.inf
+        self.last_block_wall: float | None = None
+
+
+class SpectrumNode(Node):
+    """Sliding-window spectra and squeal verdicts of a block stream (module docstring).
+
+    Parameters
+    ----------
+    node_name : ROS node name (default ``spectrum``).
+    autostart : start the stream thread at once (``stream_thread`` true); with
+        False call :meth:`start`.
+    **kwargs : passed to :class:`rclpy.node.Node` (``context``,
+        ``parameter_overrides``, ``cli_args``, ``namespace``, ...).
+
+    Raises
+    ------
+    ParameterError
+        When the initial parameters (overrides, params files) are invalid.
+    """
+
+    def __init__(self, node_name: str = 'spectrum', *, autostart: bool = True, **kwargs):
+        super().__init__(node_name, **kwargs)
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        specs = node_specs()
+        try:
+            self._values = declare_specs(self, specs)
+            reason = check_settings(self._values)
+            if reason:
+                name, _, text = reason.partition(': ')
+                raise ParameterError(name, text)
+            if self._values['wheel_node']:
+                try:
+                    self.resolve_service_name(f'{self._values["wheel_node"]}/get_parameters')
+                except Exception as err:
+                    raise ParameterError('wheel_node', f'{self._values["wheel_node"]!r} is not '
+                                         f'a valid node name ({err})') from None
+            modes = modal_set_from(self._values)
+        except ParameterError:
+            super().destroy_node()
+            raise
+        self._lock = threading.Lock()
+        self._settings = Settings.from_values(self._values)
+        self._applied = self._settings
+        self._modes = modes
+        self._modes_source = 'own parameters'
+        self._streams = {name: _Stream(name, self._settings) for name in STREAMS}
+        s = self._settings
+        self._detector = SquealDetector(s.on_prominence, s.off_prominence, s.min_level,
+                                        s.on_hold, s.off_hold)
+        self._counts = {k: 0 for k in OTHER_KINDS}
+        self._last_log: dict[str, float] = {}
+        self._frames: collections.deque[Frame] = collections.deque(maxlen=FRAME_HISTORY)
+        self._period = self._new_period({})
+        self._fmax_used = math.nan
+        self._fmax_note: tuple[float, float] | None = None
+        # outputs
+        self._pub_spec = self.create_publisher(Float64MultiArray, 'spectrum', OUT_QOS)
+        self._pub_fspec = self.create_publisher(Float64MultiArray, 'friction_spectrum', OUT_QOS)
+        self._pub_bands = self.create_publisher(Float64MultiArray, 'third_octave_bands', OUT_QOS)
+        self._pub_freq = self.create_publisher(Float64, 'squeal_frequency', OUT_QOS)
+        self._pub_level = self.create_publisher(Float64, 'squeal_level', OUT_QOS)
+        self._pub_squeal = self.create_publisher(Bool, 'squealing', OUT_QOS)
+        self._pub_mode = self.create_publisher(Int32MultiArray, 'squeal_mode', OUT_QOS)
+        self._pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        # inputs
+        self._threaded = bool(self._values['stream_thread'])
+        group = _NeverExecuted() if self._threaded else None
+        self._subs = {name: self.create_subscription(
+            Float64MultiArray, name, self._callback_for(name), BLOCK_QOS, callback_group=group)
+            for name in STREAMS}
+        self._guard = self.create_guard_condition(lambda: None, callback_group=group) \
+            if self._threaded else None
+        # modal set from another node
+        self._mclient = None
+        self._mevents = None
+        self._mtimer = None
+        self._mfuture = None
+        self._mwant = False
+        self._setup_modes_client(self._values['wheel_node'])
+        self._diag_timer = self.create_timer(self._values['diagnostics_period'],
+                                             self._publish_diagnostics)
+        watch_specs(self, specs, self._accept)
+        self.context.on_shutdown(self._on_context_shutdown)
+        self.get_logger().info(
+            f'window {s.window_duration:g} s every {s.hop:g} s of stream time, Welch segments '
+            f'{s.segment_duration:g} s ({s.welch_window}, overlap {s.segment_overlap:g}), '
+            f'{s.fmin:g}-{s.fmax:g} Hz; modes {self._mode_text()} ({self._modes_source}); '
+            f'blocks taken by {"a stream thread" if self._threaded else "the executor"}')
+        if autostart:
+            self.start()
+
+    # ------------------------------------------------------------------ life cycle
+    def start(self) -> None:
+        """Start the stream thread (no-op with ``stream_thread`` false or when running)."""
+        if not self._threaded or self._thread is not None:
+            return
+        self._thread = threading.Thread(target=self._run, name=f'{self.get_name()}-stream',
+                                        daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """Stop the stream thread and wait for it."""
+        self._stop.set()
+        guard = getattr(self, '_guard', None)
+        if guard is not None:
+            try:
+                guard.trigger()
+            except Exception:
+                pass
+        th = getattr(self, '_thread', None)
+        if th is not None and th is not threading.current_thread():
+            th.join(timeout=5.0)
+
+    def destroy_node(self):
+        self.stop()
+        return super().destroy_node()
+
+    def _on_context_shutdown(self) -> None:
+        self._stop.set()
+        if self._guard is not None:
+            try:
+                self._guard.trigger()
+            except Exception:
+                pass
+
+    # ------------------------------------------------------------------ accessors
+    @property
+    def modes(self) -> ModalSet:
+        """The modal set the peak is matched against."""
+        with self._lock:
+            return self._modes
+
+    @property
+    def modes_source(self) -> str:
+        """Where the modal set came from ('own parameters' or 'node /name')."""
+        with self._lock:
+            return self._modes_source
+
+    @property
+    def squealing(self) -> bool:
+        """The current verdict."""
+        with self._lock:
+            return self._detector.squealing
+
+    def frames(self) -> list[Frame]:
+        """The most recent analyses of the velocity window, oldest first."""
+        with self._lock:
+            return list(self._frames)
+
+    def counts(self) -> dict[str, int]:
+        """Problem and reset counts by kind ('contact_velocity.gap', 'analysis_error', ...)."""
+        with self._lock:
+            out = dict(self._counts)
+            for st in self._streams.values():
+                out.update({f'{st.name}.{k}': v for k, v in st.counts.items()})
+                out[f'{st.name}.taken'] = st.taken
+                out[f'{st.name}.blocks'] = st.blocks
+                out[f'{st.name}.analyses'] = st.analyses
+                out[f'{st.name}.skipped'] = st.skipped
+            return out
+
+    def _mode_text(self) -> str:
+        return ', '.join(f'({m},{n}) {f:.0f} Hz' for (m, n), f in
+                         zip(self._modes.labels, self._modes.frequency_hz))
+
+    # ------------------------------------------------------------------ reporting
+    def _report(self, kind: str, detail: str, level: str = 'warning') -> None:
+        """Log one problem, at most once per LOG_THROTTLE per kind (caller counts)."""
+        now = time.monotonic()
+        last = self._last_log.get(kind)
+        if last is None or now - last >= LOG_THROTTLE:
+            self._last_log[kind] = now
+            text = f'{kind}: {detail} (logged at most every {LOG_THROTTLE:g} s)'
+            try:
+                getattr(self.get_logger(), level)(text)
+            except Exception:  # logging after shutdown
+                pass
+
+    def _count(self, kind: str, detail: str, level: str = 'warning') -> None:
+        """Count a problem of OTHER_KINDS and log it (throttled); caller holds the lock."""
+        self._counts[kind] = self._counts.get(kind, 0) + 1
+        self._report(kind, f'{detail} ({self._counts[kind]} so far)', level)
+
+    # ------------------------------------------------------------------ parameters
+    def _accept(self, updates: dict[str, Any]) -> str | None:
+        """Validate a parameter change (executor thread); hand it to the stream."""
+        if 'stream_thread' in updates and updates['stream_thread'] != self._values[
+                'stream_thread']:
+            return 'stream_thread: read only while running; allowed: set it at start-up'
+        merged = {**self._values, **updates}
+        reason = check_settings(merged)
+        if reason:
+            return reason
+        modes = None
+        if any(k in updates for k in modal_names()):
+            try:
+                modes = modal_set_from(merged)
+            except ParameterError as err:
+                return str(err)
+            except Exception as err:  # e.g. a disc whose modes cannot be computed
+                return (f'{", ".join(updates)}: cannot build the modal set: '
+                        f'{type(err).__name__}: {err}'.replace('\n', ' '))
+        if 'wheel_node' in updates and updates['wheel_node'] != self._values['wheel_node']:
+            try:
+                self._setup_modes_client(updates['wheel_node'])
+            except Exception as err:
+                return f'wheel_node: {updates["wheel_node"]!r} is not a valid node name ({err})'
+        self._values = merged
+        with self._lock:
+            self._settings = Settings.from_values(merged)
+            if modes is not None and not self._values['wheel_node']:
+                self._modes = modes
+                self._modes_source = 'own parameters'
+            if 'wheel_node' in updates and not updates['wheel_node']:
+                self._modes = modal_set_from(merged)
+                self._modes_source = 'own parameters'
+        if 'diagnostics_period' in updates:
+            self.destroy_timer(self._diag_timer)
+            self._diag_timer = self.create_timer(merged['diagnostics_period'],
+                                                 self._publish_diagnostics)
+        return None
+
+    def _apply_settings(self) -> None:
+        """Bring windows and detector to the settings in force (stream side, lock held)."""
+        s = self._settings
+        if s is self._applied:
+            return
+        for st in self._streams.values():
+            st.window.configure(s.window_duration, s.hop)
+        d = self._detector
+        d.on_threshold_db, d.off_threshold_db = s.on_prominence, s.off_prominence
+        d.min_level_db, d.on_hold_s, d.off_hold_s = s.min_level, s.on_hold, s.off_hold
+        self._applied = s
+
+    # ------------------------------------------------------------------ modal set via service
+    def _setup_modes_client(self, name: str) -> None:
+        """Read the modal set from node ``name`` ('' = own parameters); raises if invalid."""
+        base = self.resolve_service_name(f'{name}/get_parameters')[:-len('/get_parameters')] \
+            if name else ''
+        if self._mtimer is not None:
+            self.destroy_timer(self._mtimer)
+        if self._mevents is not None:
+            self.destroy_subscription(self._mevents)
+        for client in self._mclient or ():
+            self.destroy_client(client)
+        self._mclient = self._mevents = self._mtimer = self._mfuture = None
+        self._mwant = False
+        if not name:
+            return
+        self._mnode = base
+        self._mclient = (self.create_client(ListParameters, f'{base}/list_parameters'),
+                         self.create_client(GetParameters, f'{base}/get_parameters'))
+        self._mevents = self.create_subscription(ParameterEvent, '/parameter_events',
+                                                 self._on_parameter_event,
+                                                 qos_profile_parameter_events)
+        self._mwant = True
+        self._mgen = 0          # bumped by every relevant parameter event
+        self._mtimer = self.create_timer(1.0, self._fetch_modes)
+        with self._lock:
+            self._modes_source = f'own parameters (waiting for {self._mnode})'
+
+    def _on_parameter_event(self, msg: ParameterEvent) -> None:
+        if self._mclient is None or msg.node != self._mnode:
+            return
+        names = set(modal_names())
+        if any(p.name in names for p in (*msg.new_parameters, *msg.changed_parameters,
+                                         *msg.deleted_parameters)):
+            self._mgen += 1
+            self._mwant = True
+            self._fetch_modes()
+
+    def _fetch_modes(self) -> None:
+        """Ask the modes node which modal parameters it has (executor; never blocks).
+
+        Two asynchronous calls: ``list_parameters`` (prefixes disc, modes, contact,
+        observers), then ``get_parameters`` of those names (a node answers
+        ``get_parameters`` with nothing when one name is not declared).
+        """
+        if self._mclient is None or not self._mwant:
+            return
+        if self._mfuture is not None:
+            if not self._mfuture.done() and time.monotonic() - self._mfuture_at < SERVICE_TIMEOUT:
+                return
+            if not self._mfuture.done():
+                for client in self._mclient:
+                    client.remove_pending_request(self._mfuture)
+                self._mfuture.cancel()
+            self._mfuture = None
+        lister, getter = self._mclient
+        if not (lister.service_is_ready() and getter.service_is_ready()):
+            with self._lock:
+                self._count('wheel_node.unavailable', f'{self._mnode} parameter services not '
+                            'available; using own parameters meanwhile, retrying every 1 s',
+                            'info')
+            return
+        gen = self._mgen
+        prefixes = [p.rstrip('.') for p in spectrum_params.MODAL_PREFIXES]
+        self._mfuture = lister.call_async(ListParameters.Request(prefixes=prefixes, depth=0))
+        self._mfuture_at = time.monotonic()
+        self._mfuture.add_done_callback(lambda f: self._on_modes_listed(f, gen))
+
+    def _on_modes_listed(self, future, gen: int) -> None:
+        if future is not self._mfuture or future.cancelled():
+            return
+        try:
+            listed = set(future.result().result.names)
+        except Exception as err:
+            self._mfuture = None
+            with self._lock:
+                self._count('wheel_node.unavailable', f'list_parameters failed: {err}')
+            return
+        names = [n for n in modal_names() if n in listed]
+        if not names:
+            self._mfuture = None
+            self._mwant = self._mgen != gen
+            with self._lock:
+                self._count('wheel_node.invalid', f'{self._mnode} declares none of the modal '
+                            'parameters (disc.*, modes.*, ...); keeping the current modal set')
+            return
+        self._mfuture = self._mclient[1].call_async(GetParameters.Request(names=names))
+        self._mfuture_at = time.monotonic()
+        self._mfuture.add_done_callback(lambda f: self._on_modes_response(f, names, gen))
+
+    def _on_modes_response(self, future, names: list[str], gen: int) -> None:
+        if future is not self._mfuture or future.cancelled():
+            return
+        self._mfuture = None
+        try:
+            values = list(future.result().values)
+        except Exception as err:
+            with self._lock:
+                self._count('wheel_node.unavailable', f'get_parameters failed: {err}')
+            return
+        self._mwant = self._mgen != gen         # a change during the calls: read again
+        fetched = {}
+        try:
+            if len(values) != len(names):
+                raise ParameterError('wheel_node', f'answered {len(values)} values for '
+                                     f'{len(names)} names (parameters undeclared meanwhile?)')
+            for name, value in zip(names, values):
+                py = parameter_value_to_python(value)
+                if py is None:
+                    continue                        # not set there: default
+                if not isinstance(py, (str, bool, int, float)):
+                    py = list(py)
+                fetched[name] = SPEC_BY_NAME[name].coerce(py)
+            modes = modal_set_from(fetched)
+        except Exception as err:
+            with self._lock:
+                self._count('wheel_node.invalid', f'modal parameters of {self._mnode} '
+                            f'refused ({err}); keeping the current modal set')
+            return
+        with self._lock:
+            self._modes = modes
+            self._modes_source = f'node {self._mnode}'
+            text = self._mode_text()
+        self.get_logger().info(f'modal set from {self._mnode}: {text}')
+
+    # ------------------------------------------------------------------ input
+    def _callback_for(self, name: str):
+        def callback(msg: Float64MultiArray) -> None:
+            try:
+                self._on_block(name, msg)
+            except Exception as err:  # never let the stream die
+                with self._lock:
+                    self._count('internal_error', f'{type(err).__name__}: {err}', 'error')
+        return callback
+
+    def _run(self) -> None:
+        """Stream thread: wait on the block subscriptions, take every queued message."""
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        subs = [(name, self._subs[name]) for name in STREAMS]
+        try:
+            ws = _rclpy.WaitSet(len(subs), 1, 0, 0, 0, 0, self.context.handle)
+        except Exception as err:
+            with self._lock:
+                self._count('internal_error', f'no wait set ({err}); stream thread stopped',
+                            'error')
+            return
+        woke = -math.inf
+        while not self._stop.is_set():
+            pause = woke + STREAM_BATCH_PERIOD - time.monotonic()
+            if pause > 0 and self._stop.wait(pause):
+                break
+            try:
+                with contextlib.ExitStack() as stack:
+                    stack.enter_context(self._guard.handle)
+                    ws.clear_entities()
+                    for _, sub in subs:
+                        stack.enter_context(sub.handle)
+                        ws.add_subscription(sub.handle)
+                    ws.add_guard_condition(self._guard.handle)
+                    ws.wait(500_000_000)
+                ready = ws.get_ready_entities('subscription')
+                woke = time.monotonic()
+                for name, sub in subs:
+                    if sub.handle.pointer not in ready:
+                        continue
+                    while not self._stop.is_set():
+                        with sub.handle:
+                            taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                        if taken is None:
+                            break
+                        try:
+                            self._on_block(name, taken[0])
+                        except Exception as err:
+                            with self._lock:
+                                self._count('internal_error', f'{type(err).__name__}: {err}',
+                                            'error')
+            except Exception as err:
+                if self._stop.is_set() or not self.context.ok():
+                    break
+                with self._lock:
+                    self._count('internal_error', f'{type(err).__name__}: {err}', 'error')
+                time.sleep(0.05)
+
+    def _on_block(self, name: str, msg: Float64MultiArray) -> None:
+        """One block of one stream: checks, window, the analysis when due; then counted."""
+        try:
+            self._handle_block(name, msg)
+        finally:
+            with self._lock:
+                self._streams[name].taken += 1
+
+    def _handle_block(self, name: str, msg: Float64MultiArray) -> None:
+        wall = time.monotonic()
+        with self._lock:
+            self._apply_settings()
+            st = self._streams[name]
+            st.last_block_wall = wall
+            try:
+                t, x = read_block(msg)
+                events = st.window.push(t, x)
+                st.blocks += 1
+                st.samples += int(t.size)
+            except BlockError as err:
+                st.counts[err.kind] = st.counts.get(err.kind, 0) + 1
+                self._report(f'{name}.{err.kind}', f'block refused: {err} '
+                             f'({st.counts[err.kind]} so far)')
+                return
+            for kind, text in events:
+                st.counts[kind] += 1
+                self._report(f'{name}.{kind}', f'{text} ({st.counts[kind]} so far)')
+                if kind == 'time_jump_back' and name == 'contact_velocity':
+                    self._detector.reset()
+            if not st.window.due():
+                return
+            w = st.window
+            w.advance()
+            s = self._settings
+            if s.max_analysis_rate > 0 and wall - st.last_analysis_wall < 1.0 / s.max_analysis_rate:
+                st.skipped += 1
+                return
+            st.last_analysis_wall = wall
+            job = (w.data(), w.dt, w.t_start, w.t_last, s, self._modes)
+        if name == 'contact_velocity':
+            self._analyse_velocity(*job)
+        else:
+            self._analyse_friction(*job)
+
+    # ------------------------------------------------------------------ analysis
+    def _fmax_for(self, f_top: float, s: Settings) -> float:
+        """fmax clipped as analyze_frame clips it (the peak's band inside the spectrum)."""
+        limit = f_top / 10 ** 0.1
+        if s.fmax > limit and self._fmax_note != (s.fmax, limit):
+            self._fmax_note = (s.fmax, limit)
+            self._count('fmax_clipped', f'fmax {s.fmax:g} Hz is above what the sample rate '
+                        f'allows; using {limit:.6g} Hz (Nyquist {f_top:.6g} Hz / 10^0.1)', 'info')
+        return min(s.fmax, limit)
+
+    def _analyse_velocity(self, x, dt, t_start, t_end, s: Settings, modes: ModalSet) -> None:
+        c0 = time.perf_counter()
+        fs = 1.0 / dt
+        try:
+            frame = analyze_frame(x, fs, segment_duration=s.segment_duration,
+                                  overlap=s.segment_overlap, window=s.welch_window,
+                                  fmin=s.fmin, fmax=s.fmax)
+        except ValueError as err:
+            with self._lock:
+                self._count('analysis_error', f'window ending at t = {t_end:.9g} s not '
+                            f'analysed: {err}')
+            return
+        with self._lock:
+            fmax = self._fmax_for(float(frame.f[-1]), s)
+        sel = (frame.f >= s.fmin) & (frame.f <= fmax)
+        freq = frame.frequency_hz if frame.peak_psd > 0 else math.nan
+        mode = None
+        if math.isfinite(freq) and len(modes):
+            mode = match_mode(freq, modes.frequency_hz, modes.labels, s.mode_tolerance)
+        det = self._detector
+        was = det.squealing
+        try:
+            squealing = det.update(t_end, frame.prominence_db, frame.level_db)
+        except ValueError:                 # time went backwards: start afresh
+            det.reset()
+            squealing = det.update(t_end, frame.prominence_db, frame.level_db)
+        tone = float(_floor(frame.tone_level_db))
+        self._pub_spec.publish(_array_2d(frame.f[sel], _floor(spectrum_level_db(frame.psd[sel])),
+                                         'bin'))
+        self._pub_bands.publish(_array_2d(frame.bands.mid_hz, _floor(frame.bands.level_db),
+                                          'band'))
+        self._pub_freq.publish(Float64(data=float(freq)))
+        self._pub_level.publish(Float64(data=tone))
+        self._pub_squeal.publish(Bool(data=bool(squealing)))
+        mode_msg = Int32MultiArray(data=list(mode) if isinstance(mode, tuple) else [-1, -1])
+        mode_msg.layout.dim = [MultiArrayDimension(label='m_n', size=2, stride=2)]
+        self._pub_mode.publish(mode_msg)
+        if squealing != was:
+            where = f'{freq:.1f} Hz, mode {mode}, {tone:.1f} dB re 1e-9 m/s, prominence ' \
+                f'{frame.prominence_db:.1f} dB'
+            self.get_logger().info(f'squeal {"on" if squealing else "off"} at t = '
+                                   f'{t_end:.6g} s ({where})')
+        elapsed = time.perf_counter() - c0
+        with self._lock:
+            self._fmax_used = fmax
+            self._frames.append(Frame(t_start, t_end, freq, tone, float(frame.level_db),
+                                      float(frame.prominence_db), bool(squealing),
+                                      mode if isinstance(mode, tuple) else None, fmax))
+            self._streams['contact_velocity'].analyses += 1
+            p = self._period
+            p['n'] += 1
+            p['sum'] += elapsed
+            p['max'] = max(p['max'], elapsed)
+
+    def _analyse_friction(self, x, dt, t_start, t_end, s: Settings, modes: ModalSet) -> None:
+        c0 = time.perf_counter()
+        try:
+            f, psd = welch_psd(x, 1.0 / dt, segment_duration=s.segment_duration,
+                               overlap=s.segment_overlap, window=s.welch_window)
+        except ValueError as err:
+            with self._lock:
+                self._count('analysis_error', f'friction window ending at t = {t_end:.9g} s '
+                            f'not analysed: {err}')
+            return
+        with self._lock:
+            fmax = self._fmax_for(float(f[-1]), s)
+        sel = (f >= s.fmin) & (f <= fmax)
+        with np.errstate(divide='ignore'):
+            level = 10.0 * np.log10(psd[sel])       # dB re 1 N^2/Hz
+        self._pub_fspec.publish(_array_2d(f[sel], _floor(level), 'bin'))
+        elapsed = time.perf_counter() - c0
+        with self._lock:
+            self._streams['friction_force'].analyses += 1
+            p = self._period
+            p['fn'] += 1
+            p['fsum'] += elapsed
+
+    # ------------------------------------------------------------------ diagnostics
+    def _new_period(self, counts: dict[str, int]) -> dict[str, Any]:
+        return {'n': 0, 'sum': 0.0, 'max': 0.0, 'fn': 0, 'fsum': 0.0,
+                'start': time.monotonic(), 'counts': counts,
+                'blocks': {name: 0 for name in STREAMS}}
+
+    def diagnostics_status(self) -> DiagnosticStatus:
+        """The current DiagnosticStatus (also published on /diagnostics); starts a new period."""
+        counts = self.counts()
+        with self._lock:
+            now = time.monotonic()
+            p = self._period
+            wall = max(now - p['start'], 1e-9)
+            new = {k: v - p['counts'].get(k, 0) for k, v in counts.items()}
+            fresh = {name: self._streams[name].blocks - p['blocks'][name] for name in STREAMS}
+            problems = []
+            if any(new.get(f'{n}.{k}', 0) for n in STREAMS for k in INVALID_KINDS):
+                problems.append('invalid blocks')
+            if any(new.get(f'{n}.{k}', 0) for n in STREAMS for k in RESET_KINDS):
+                problems.append('window reset (gap or sample interval change)')
+            for k in ('analysis_error', 'wheel_node.invalid', 'internal_error'):
+                if new.get(k, 0):
+                    problems.append(k.replace('_', ' '))
+            if not fresh['contact_velocity']:
+                level, message = DiagnosticStatus.STALE, 'no contact_velocity blocks'
+            elif problems:
+                level, message = DiagnosticStatus.WARN, ', '.join(problems)
+            else:
+                level, message = DiagnosticStatus.OK, 'analysing'
+            last = self._frames[-1] if self._frames else None
+            mean_ms = p['sum'] / p['n'] * 1e3 if p['n'] else 0.0
+            values = [
+                ('squealing', str(self._detector.squealing).lower()),
+                ('squeal frequency [Hz]', f'{last.frequency_hz:.6g}' if last else ''),
+                ('squeal level [dB re 1e-9 m/s]', f'{last.tone_level_db:.4g}' if last else ''),
+                ('prominence [dB]', f'{last.prominence_db:.4g}' if last else ''),
+                ('window level [dB re 1e-9 m/s]', f'{last.level_db:.4g}' if last else ''),
+                ('squeal mode', str(last.mode) if last and last.mode else 'none'),
+                ('last window [s]', f'{last.t_start:.9g} - {last.t_end:.9g}' if last else ''),
+                ('analyses in period', str(p['n'])),
+                ('analysis time mean [ms]', f'{mean_ms:.4g}'),
+                ('analysis time max [ms]', f'{p["max"] * 1e3:.4g}'),
+                ('friction analysis time mean [ms]',
+                 f'{(p["fsum"] / p["fn"] * 1e3) if p["fn"] else 0:.4g}'),
+                ('analysis CPU share [%]', f'{(p["sum"] + p["fsum"]) / wall * 100:.3g}'),
+                ('fmax used [Hz]', f'{self._fmax_used:.6g}'),
+                ('modal set', self._modes_source),
+                ('modes', self._mode_text()),
+                ('block input', 'stream thread' if self._threaded else 'executor'),
+            ]
+            for name in STREAMS:
+                st = self._streams[name]
+                w = st.window
+                values += [
+                    (f'{name} blocks', str(st.blocks)),
+                    (f'{name} blocks in period', str(fresh[name])),
+                    (f'{name} samples', str(st.samples)),
+                    (f'{name} sample interval [s]', f'{w.dt:.6g}' if w.dt else ''),
+                    (f'{name} window fill', f'{w.filled}/{w.capacity}'),
+                    (f'{name} gaps', str(st.counts['gap'])),
+                    (f'{name} resets', str(sum(st.counts[k] for k in RESET_KINDS))),
+                    (f'{name} analyses', str(st.analyses)),
+                    (f'{name} analyses skipped (max_analysis_rate)', str(st.skipped)),
+                ]
+            values += [(k, str(v)) for k, v in counts.items()
+                       if k.split('.')[-1] in INVALID_KINDS + RESET_KINDS or k in OTHER_KINDS]
+            self._period = self._new_period(counts)
+            self._period['blocks'] = {name: self._streams[name].blocks for name in STREAMS}
+        return DiagnosticStatus(level=level, name=self.get_fully_qualified_name(),
+                                message=message, hardware_id='squeal_ros spectrum',
+                                values=[KeyValue(key=k, value=v) for k, v in values])
+
+    def _publish_diagnostics(self) -> None:
+        msg = DiagnosticArray(status=[self.diagnostics_status()])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._pub_diag.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``spectrum`` (``ros2 run squeal_ros spectrum``, ``squeal spectrum``).
+
+    ``args`` is a full argv (program name first), e.g. ``sys.argv``.
+    """
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = SpectrumNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as err:
+        print(f'spectrum: invalid parameter: {err}', file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main(sys.argv))
