@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= 37
 export RCUTILS_LOGGING_BUFFERED_STREAM := 1
 
-.PHONY: run test bench simulate clean
+.PHONY: run test bench simulate readme clean
 
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -33,6 +33,11 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_core.py
 	$(PY) benchmarks/bench_wheel.py
+	$(PY) benchmarks/bench_spectrum.py
+	$(PY) benchmarks/bench_active_latency.py
+
+readme: $(STAMP)
+	$(PY) tools/update_readme.py
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info

@@ -261,6 +261,18 @@ def schema_rows(group: str | None = None) -> list[dict]:
             for s in SPEC_BY_NAME.values() if group is None or s.group == group]
 
 
+def schema_markdown(group: str | None = None) -> str:
+    """The schema of one group as a Markdown table (what the README shows)."""
+    def cell(text) -> str:
+        return str(text).replace('|', '\\|')
+    lines = ['| name | default | unit | allowed | description |', '|---|---|---|---|---|']
+    for r in schema_rows(group):
+        ro = ' Read-only while running.' if r['read_only'] else ''
+        lines.append(f"| `{r['name']}` | `{cell(r['default'])}` | {cell(r['unit']) or '-'} | "
+                     f"{cell(r['allowed'])} | {cell(r['description'])}{ro} |")
+    return '\n'.join(lines)
+
+
 def _cmd_params(args) -> int:
     rows = schema_rows(args.group)
     if not rows:
@@ -270,12 +282,7 @@ def _cmd_params(args) -> int:
         print(json.dumps(rows, indent=2))
         return 0
     if args.markdown:
-        print('| name | default | unit | allowed | description |')
-        print('|---|---|---|---|---|')
-        for r in rows:
-            ro = ' (read-only while running)' if r['read_only'] else ''
-            print(f"| `{r['name']}` | `{r['default']}` | {r['unit'] or '-'} | {r['allowed']} "
-                  f"| {r['description']}{ro} |")
+        print(schema_markdown(args.group))
         return 0
     for r in rows:
         print(f"{r['name']:<32} {str(r['default']):<22} {r['unit']:<9} {r['allowed']}")
