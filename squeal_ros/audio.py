@@ -8,7 +8,6 @@ squeal is preserved to floating-point accuracy.
 """
 from __future__ import annotations
 
-import math
 import os
 from fractions import Fraction
 from typing import Any
@@ -17,21 +16,13 @@ import numpy as np
 from scipy import signal
 from scipy.io import wavfile
 
+from .analysis import _positive
+
 #: Largest denominator of the resampling ratio (bounds the polyphase filter length).
 MAX_DENOMINATOR = 10_000
 
 #: Peak of the normalised signal relative to full scale.
 NORMALISED_PEAK = 0.9
-
-
-def _positive(name: str, value: Any) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f'{name} must be a number, got {value!r}') from None
-    if not (math.isfinite(out) and out > 0):
-        raise ValueError(f'{name} must be finite and > 0, got {value!r}')
-    return out
 
 
 def _ratio(fs_out_over_fs_in: float, max_denominator: int) -> Fraction:

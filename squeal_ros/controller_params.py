@@ -48,7 +48,7 @@ CONTROLLER_SPECS = (
     Spec('dither_frequency', DOUBLE, 30000.0, 'Hz',
          'Dither: frequency of the open-loop force (above the squeal band, below Nyquist).',
          low=0.0, low_open=True, high=1e6, group='controller'),
-    Spec('dither_amplitude', DOUBLE, 30.0, 'N', 'Dither: force amplitude.', low=0.0,
+    Spec('dither_amplitude', DOUBLE, 20.0, 'N', 'Dither: force amplitude.', low=0.0,
          high=1e4, group='controller'),
 )
 

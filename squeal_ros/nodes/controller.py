@@ -43,9 +43,7 @@ import time
 from typing import Any
 
 import numpy as np
-import rclpy
 from scipy.signal import lfilter
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -56,10 +54,12 @@ from ..controller_params import CONTROLLER_SPECS
 from ..model import bandpass_biquad
 from ..params import ParameterError
 from .blocks import BlockError, make_block, read_block
+from .entry import spin_node
 from .ros_params import declare_specs, watch_specs
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-SERVICE_TIMEOUT = 2.0
+#: blocks of dither force sent ahead of the stream (the wheel accepts up to 100)
+DITHER_LEAD = 5
 
 
 class Bandpass:
@@ -230,7 +230,10 @@ class ControllerNode(Node):
             self._dt, self._filter, self._history = dt, None, np.zeros(0)
         n = len(t)
         self._next_sample = first + n
-        t_next = (first + n + np.arange(n)) * dt
+        # open-loop dither needs no velocity: it covers DITHER_LEAD blocks ahead, so a
+        # late message costs nothing (the next one overlaps it with the same values)
+        lead = DITHER_LEAD if strategy == 'dither' and self.cfg['enabled'] else 1
+        t_next = (first + n + np.arange(lead * n)) * dt
         if not self.cfg['enabled']:
             u = np.zeros(n)
         elif strategy == 'dither':
@@ -277,24 +280,9 @@ class ControllerNode(Node):
         self._status_pub.publish(String(data=json.dumps(entry)))
 
 
-def main(args=None) -> int:
-    """Entry point of ``controller`` / ``squeal controller``."""
-    rclpy.init(args=sys.argv if args is None else args)
-    node = None
-    code = 0
-    try:
-        node = ControllerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as err:
-        print(f'controller: invalid parameter: {err}', file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``controller`` / ``squeal controller``; args: full argv."""
+    return spin_node(ControllerNode, 'controller', args)
 
 
 if __name__ == '__main__':

@@ -12,15 +12,13 @@ recording costs little and keeps bursts.
 from __future__ import annotations
 
 import datetime
-import sys
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rcl_interfaces.msg import ParameterDescriptor
 
 from ..recording import TOPIC_TYPES, BagRecorder
+from .entry import spin_node
 
 DEFAULT_TOPICS = ['contact_velocity', 'friction_force', 'crabbing_speed', 'control_force',
                   'control_force_block', 'squeal_frequency', 'squeal_level', 'squealing',
@@ -70,20 +68,12 @@ class RecordNode(Node):
         """Finish the bag."""
         self.recorder.close()
 
+    def destroy_node(self):
+        self.close()
+        self.get_logger().info(f'wrote {sum(self.recorder.counts.values())} messages')
+        return super().destroy_node()
 
-def main(args=None) -> int:
-    """Entry point of ``record`` / ``squeal record``."""
-    rclpy.init(args=sys.argv if args is None else args)
-    node = None
-    try:
-        node = RecordNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.close()
-            node.get_logger().info(f'wrote {sum(node.recorder.counts.values())} messages')
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``record`` / ``squeal record``; args: full argv."""
+    return spin_node(RecordNode, 'record', args)

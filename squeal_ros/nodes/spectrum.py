@@ -146,12 +146,10 @@ import time
 from typing import Any
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterEvent
 from rcl_interfaces.srv import GetParameters, ListParameters
 from rclpy.callback_groups import CallbackGroup
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
@@ -166,6 +164,7 @@ from ..analysis import (SquealDetector, analyze_frame, match_mode, spectrum_leve
 from ..model import ModalSet, build_modal_set
 from ..params import SPEC_BY_NAME, ParameterError, Spec, defaults
 from .blocks import BlockError, read_block
+from .entry import spin_node
 from .ros_params import declare_specs, watch_specs
 
 #: the two input streams, in the order of the diagnostics
@@ -1130,26 +1129,8 @@ class SpectrumNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of ``spectrum`` (``ros2 run squeal_ros spectrum``, ``squeal spectrum``).
-
-    ``args`` is a full argv (program name first), e.g. ``sys.argv``.
-    """
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = SpectrumNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as err:
-        print(f'spectrum: invalid parameter: {err}', file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    """Entry point of ``spectrum`` (``ros2 run squeal_ros spectrum``, ``squeal spectrum``); args: full argv."""
+    return spin_node(SpectrumNode, 'spectrum', args)
 
 
 if __name__ == '__main__':

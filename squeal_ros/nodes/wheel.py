@@ -131,11 +131,9 @@ import time
 from typing import Any
 
 import numpy as np
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -148,6 +146,7 @@ from ..iteration import Simulator
 from ..model import Model, build_model
 from ..params import SPEC_BY_NAME, ParameterError, Spec
 from .blocks import BlockError, make_block, read_block
+from .entry import spin_node
 from .ros_params import _typed_default, conform, declare_specs, descriptor_for  # noqa: F401
 
 GROUPS = ('model', 'wheel')
@@ -794,24 +793,9 @@ class WheelNode(Node):
         self._pub_diag.publish(msg)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``wheel`` (``ros2 run squeal_ros wheel``, ``squeal wheel``)."""
-    rclpy.init(args=argv)
-    node = None
-    code = 0
-    try:
-        node = WheelNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as err:
-        print(f'wheel: invalid parameter: {err}', file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``wheel`` (``ros2 run squeal_ros wheel``, ``squeal wheel``); args: full argv."""
+    return spin_node(WheelNode, 'wheel', args)
 
 
 if __name__ == '__main__':
