@@ -89,8 +89,11 @@ class Monitor(Node):
 
     def status_line(self, phase: str) -> str:
         mode = f'({self.mode[0]},{self.mode[1]})' if self.mode[0] >= 0 else '  -  '
-        level = f'{self.level:5.1f} dB' if self.level >= 0 else ' < 0 dB'
-        return (f't = {self.sim_time:6.2f} s | {self.frequency:7.1f} Hz {level} '
+        if self.level >= 0:
+            tone = f'{self.frequency:7.1f} Hz {self.level:5.1f} dB'
+        else:   # no background noise in the model: a silent disc has no tone to name
+            tone, mode = '      - Hz  < 0 dB', '  -  '
+        return (f't = {self.sim_time:6.2f} s | {tone} '
                 f'mode {mode} | {"SQUEAL" if self.squealing else "quiet "} | control {phase}: '
                 f'{self.action}')
 
@@ -141,6 +144,9 @@ def run_demo(opts, context=None) -> dict:
     ctl_over = [Parameter('strategy', value=opts.strategy), Parameter('enabled', value=False),
                 Parameter('release_after', value=3600.0)]
     kw = {'context': context} if context is not None else {}
+    for name in ('wheel', 'spectrum', 'controller', 'demo_monitor'):
+        # the status lines say what matters; keep warnings and errors only
+        rclpy.logging.set_logger_level(name, rclpy.logging.LoggingSeverity.WARN)
     nodes = []
     try:
         wheel = WheelNode(autostart=False, parameter_overrides=wheel_over, **kw)
