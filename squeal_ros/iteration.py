@@ -25,7 +25,8 @@ class Block:
     ----------
     t : sample times t_k = k Δt [s].
     velocity : contact velocity v(t_k) [m/s] (eq 4.6).
-    friction_force : force at the contact during [t_k, t_k + Δt) [N]: F(v_k) + u_k.
+    friction_force : force at the contact during [t_k, t_k + Δt) [N]: F(v_k) + u_k
+        (u: control force plus the excitation noise, if any).
     observer_velocity : velocity at the extra observer points, shape (P, n) [m/s].
     feedback_force : built-in feedback force at the actuator [N] (zeros when off).
     divergences : sample indices (absolute k) at which the iteration diverged.
@@ -56,6 +57,7 @@ class Simulator:
         self._kernel = KERNELS[kernel]
         self.sample = 0
         self.divergence_count = 0
+        self._noise_rng = np.random.default_rng(model.params['excitation.noise_seed'])
         self.set_model(model, keep_state=False)
 
     @property
@@ -137,6 +139,9 @@ class Simulator:
                                        else crabbing_speed, dtype=float), (n,))
         u = np.broadcast_to(np.asarray(control_force, dtype=float), (n,))
         V = np.ascontiguousarray(V)
+        noise = self.model.params['excitation.noise_force']
+        if noise > 0:   # one draw per sample, so chunking does not change the sequence
+            u = u + noise * self._noise_rng.standard_normal(n)
         u = np.ascontiguousarray(u)
         v = np.empty(n)
         F = np.empty(n)

@@ -275,6 +275,12 @@ SPECS: tuple[Spec, ...] = (
          low=0.05, high=1000.0),
     Spec('feedback.force_limit', DOUBLE, 0.0, 'N',
          'Actuator saturation |u| <= limit; 0 = unlimited.', low=0.0),
+    # --- broadband excitation (not in the paper) ---
+    Spec('excitation.noise_force', DOUBLE, 0.0, 'N',
+         'RMS of a white force added at the contact every sample (rail roughness, rolling '
+         'noise; white up to 1/(2 Delta t)); 0 = none, as in the paper.', low=0.0, high=1e3),
+    Spec('excitation.noise_seed', INT, 1, '', 'Seed of the excitation noise (reproducible).',
+         low=0, high=2 ** 31 - 1),
     # --- operating point and iteration (Section 4) ---
     Spec('crabbing_speed', DOUBLE, 50.0e-6, 'm/s', 'Crabbing speed V.', low=0.0, high=10.0),
     Spec('time_step', DOUBLE, 6.0e-6, 's',

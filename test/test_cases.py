@@ -97,3 +97,18 @@ def test_other_laws_squeal_with_falling_friction():
     f31 = model.modes.frequency_hz[3]
     assert dominant_frequency(tail, model.time_step) == pytest.approx(f31, rel=0.02)
     assert np.all(np.isfinite(tail)) and np.ptp(tail) > 0.5 * V
+
+
+def test_noise_excitation_sets_a_floor_that_scales_with_its_rms():
+    """A lubricated (stable) wheel under white contact force rings at its modes: the level
+    follows the force, +20 dB per factor 10, with the lightly damped (3,1) on top."""
+    from squeal_ros.analysis import analyze_frame
+    levels = []
+    for rms in (0.01, 0.1):
+        model = case_model('fig8b.yaml', friction__gamma=2000.0, excitation__noise_force=rms)
+        v = simulate(model, 0.3).velocity[-16000:]
+        frame = analyze_frame(v, model.sample_rate)
+        assert frame.frequency_hz == pytest.approx(model.modes.frequency_hz[3], rel=0.01)
+        levels.append(frame.level_db)
+    assert levels[1] - levels[0] == pytest.approx(20.0, abs=1.0)
+    assert levels[0] < 60          # far below the 91 dB squeal

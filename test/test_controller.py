@@ -17,9 +17,9 @@ from squeal_ros.nodes.wheel import WheelNode
 P = Parameter
 
 
-def demo(ctx, strategy, duration, on, off):
+def demo(ctx, strategy, duration, on, off, noise=0.0):
     return run_demo(SimpleNamespace(strategy=strategy, duration=duration, control_on=on,
-                                    control_off=off, plot=None), context=ctx)
+                                    control_off=off, plot=None, noise=noise), context=ctx)
 
 
 def levels(summary):

@@ -131,3 +131,14 @@ def test_set_model_keeps_modal_state_of_common_modes():
                                'modes.loss_factor': [0.004, 0.07, 0.02]}))
     assert sim.J[0] == J[3] and sim.J[1] == J[2] and sim.J[2] == 0
     assert sim.sample == 5000
+
+
+def test_excitation_noise_is_chunk_invariant_and_seeded():
+    model = build_model({'excitation.noise_force': 0.01, 'excitation.noise_seed': 7})
+    one = Simulator(model).advance(20000)
+    sim = Simulator(model)
+    parts = [sim.advance(k) for k in (1, 4999, 15000)]
+    assert np.array_equal(np.concatenate([p.velocity for p in parts]), one.velocity)
+    other = Simulator(build_model({'excitation.noise_force': 0.01,
+                                   'excitation.noise_seed': 8})).advance(20000)
+    assert not np.array_equal(other.velocity, one.velocity)

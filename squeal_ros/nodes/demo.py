@@ -91,7 +91,7 @@ class Monitor(Node):
         mode = f'({self.mode[0]},{self.mode[1]})' if self.mode[0] >= 0 else '  -  '
         if self.level >= 0:
             tone = f'{self.frequency:7.1f} Hz {self.level:5.1f} dB'
-        else:   # no background noise in the model: a silent disc has no tone to name
+        else:   # without excitation noise a silent disc has no tone to name
             tone, mode = '      - Hz  < 0 dB', '  -  '
         return (f't = {self.sim_time:6.2f} s | {tone} '
                 f'mode {mode} | {"SQUEAL" if self.squealing else "quiet "} | control {phase}: '
@@ -130,6 +130,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('--control-on', type=float, default=4.0, help='sim time control starts (4)')
     p.add_argument('--control-off', type=float, default=11.0,
                    help='sim time control stops (11); >= duration keeps it on')
+    p.add_argument('--noise', type=float, default=0.003, metavar='N',
+                   help='rms of a white contact force (rail roughness) [N] so that a quiet '
+                   'wheel has a noise floor (0.003); 0 = none, as in the paper')
     p.add_argument('--plot', metavar='RUN.png', help='plot of the whole run')
     p.add_argument('--json', action='store_true', help='print the summary as JSON')
     return p
@@ -137,10 +140,11 @@ def _parser() -> argparse.ArgumentParser:
 
 def run_demo(opts, context=None) -> dict:
     """Run the demo (nodes on one executor); return the summary dict."""
-    wheel_over = []
+    wheel_over = [Parameter('excitation.noise_force', value=float(getattr(opts, 'noise', 0.0)))]
     if opts.strategy == 'active':
-        wheel_over = [Parameter('lockstep', value=True), Parameter('lockstep_timeout', value=2.0),
-                      Parameter('block_duration', value=0.00015)]
+        wheel_over += [Parameter('lockstep', value=True),
+                       Parameter('lockstep_timeout', value=2.0),
+                       Parameter('block_duration', value=0.00015)]
     ctl_over = [Parameter('strategy', value=opts.strategy), Parameter('enabled', value=False),
                 Parameter('release_after', value=3600.0)]
     kw = {'context': context} if context is not None else {}
@@ -203,7 +207,7 @@ def run_demo(opts, context=None) -> dict:
 
 
 def _level(db: float) -> str:
-    # the model has no background noise: a suppressed squeal decays to numerical zero
+    # without excitation noise a suppressed squeal decays to numerical zero
     return f'{db:6.1f} dB' if db >= 0 else '  < 0 dB (decayed to rest)'
 
 
