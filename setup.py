@@ -27,6 +27,7 @@ setup(
             'spectrum = squeal_ros.nodes.spectrum:main',
             'controller = squeal_ros.nodes.controller:main',
             'demo = squeal_ros.nodes.demo:main',
+            'record = squeal_ros.nodes.record:main',
         ],
     },
 )

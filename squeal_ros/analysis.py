@@ -698,9 +698,12 @@ def analyze_frame(x: Any, fs: float, *, segment_duration: float = 0.02,
                        window=window)
     fmax = min(_positive('fmax', fmax), f[-1] / 10 ** 0.1)   # keeps the peak's band inside
     freq, peak = dominant_peak(f, psd, fmin, fmax)
+    if not peak > 0:        # a silent window has no tone (the node publishes NaN too)
+        freq = math.nan
     power = float(np.trapezoid(psd, f))
     prominence = tonal_prominence(f, psd, freq) if freq > 0 else math.nan
-    return FrameAnalysis(f, psd, freq, peak, tone_level_db(f, psd, freq),
+    tone = tone_level_db(f, psd, freq) if freq > 0 else -math.inf
+    return FrameAnalysis(f, psd, freq, peak, tone,
                          velocity_level_db(power), prominence,
                          third_octave_bands(f, psd, fmin, fmax))
 
@@ -1013,9 +1016,12 @@ def analyze_run(t: Any, velocity: Any, friction_force: Any = None, modes: Any = 
     mode = None
     if modes is not None:
         mode = match_mode(frame.frequency_hz, modes.frequency_hz, modes.labels, mode_tolerance)
-    component = band_component(v, fs, frame.frequency_hz, relative_bandwidth)
-    env = hilbert_envelope(component)
-    final_amplitude = math.sqrt(2.0 * float(np.mean(component[final] ** 2)))
+    if math.isfinite(frame.frequency_hz):
+        component = band_component(v, fs, frame.frequency_hz, relative_bandwidth)
+        env = hilbert_envelope(component)
+        final_amplitude = math.sqrt(2.0 * float(np.mean(component[final] ** 2)))
+    else:                               # silent: no tone to follow
+        env, final_amplitude = np.zeros_like(v), 0.0
     onset = math.nan
     growth, g_start, g_end = math.nan, math.nan, math.nan
     if squeal and final_amplitude > 0:

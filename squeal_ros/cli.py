@@ -137,7 +137,7 @@ def _cmd_stability_map(args, model) -> int:
 
 
 def _cmd_stability(args) -> int:
-    from .stability import effective_slope, mode_stability
+    from .stability import effective_slope, mode_stability, operating_point
     model = _model(args)
     if args.map:
         return _cmd_stability_map(args, model)
@@ -149,7 +149,8 @@ def _cmd_stability(args) -> int:
         print(json.dumps({'method': args.method, 'slope_n_s_per_m': slope, 'modes': rows},
                          indent=2))
         return 0
-    print(f'linearised about v = 0: dF/dv = {slope:.6g} N s/m, method {args.method}')
+    print(f'linearised about v* = {operating_point(model):.4g} m/s: dF/dv = {slope:.6g} N s/m, '
+          f'method {args.method}')
     print(f"{'m':>3} {'n':>3} {'f [Hz]':>10} {'growth [1/s]':>13}  state")
     for r in rows:
         state = 'UNSTABLE' if r['growth_rate_per_s'] > 0 else 'stable'
@@ -179,31 +180,47 @@ class _Progress:
             sys.stderr.write('\n')
 
 
+#: samples a simulate run may hold in memory (t, v, F: 24 B each) - about 5 GB
+MAX_SAMPLES = 2 * 10 ** 8
+
+
 def _cmd_simulate(args) -> int:
     from .iteration import simulate
     if not (np.isfinite(args.duration) and args.duration > 0):
         raise ParameterError('--duration', f'{args.duration} is not allowed; allowed: (0, inf) s')
     model = _model(args)
+    if args.duration / model.time_step > MAX_SAMPLES:
+        raise ParameterError('--duration', f'{args.duration:g} s is {args.duration / model.time_step:.3g} '
+                             f'samples; allowed: up to {MAX_SAMPLES:.0e} samples '
+                             f'({MAX_SAMPLES * model.time_step:g} s at this time_step)')
     progress = _Progress(f'simulating {args.duration:g} s')
     run = simulate(model, args.duration, kernel=args.kernel, progress=progress)
     progress.close()
-    summary = run_summary(run.t, run.velocity, run.friction_force, model)
-    summary['divergences'] = len(run.divergences)
-    summary['stopped'] = run.stopped
-    if run.divergences:
-        summary['first_divergence_s'] = run.divergences[0] * model.time_step
-    if args.out:
+    if args.out:                      # outputs first: they are kept whatever the verdict
         np.savez(args.out, t=run.t, velocity=run.velocity, friction_force=run.friction_force,
                  observer_velocity=run.observer_velocity, time_step=model.time_step,
                  mode_m=model.modes.m, mode_n=model.modes.n,
                  mode_frequency_hz=model.modes.frequency_hz,
                  params_json=json.dumps(model.params))
-    if args.plot:
-        from .plotting import plot_run
-        plot_run(args.plot, run.t, run.velocity, run.friction_force, modes=model.modes)
-    if args.wav:
+    if args.wav and len(run.t):
         from .audio import write_wav
         write_wav(args.wav, run.velocity, 1.0 / model.time_step)
+    try:
+        summary = run_summary(run.t, run.velocity, run.friction_force, model)
+    except ValueError as err:         # e.g. a run stopped after a few samples
+        summary = {'squeal': None, 'analysis_error': str(err), 'samples': int(len(run.t))}
+    summary['divergences'] = len(run.divergences)
+    summary['stopped'] = run.stopped
+    if run.divergences:
+        # a blow-up (linear law, or stick/slip far outside its range) is not a limit cycle
+        summary['first_divergence_s'] = run.divergences[0] * model.time_step
+        summary['status'] = 'diverged'
+        summary['squeal'] = False
+    else:
+        summary['status'] = 'squeal' if summary.get('squeal') else 'quiet'
+    if args.plot and len(run.t) >= 64:
+        from .plotting import plot_run
+        plot_run(args.plot, run.t, run.velocity, run.friction_force, modes=model.modes)
     _print_summary(summary, args.json)
     return 0
 
@@ -221,7 +238,7 @@ def run_summary(t, velocity, friction_force, model) -> dict:
 
 def _print_summary(summary: dict, as_json: bool) -> None:
     if as_json:
-        print(json.dumps(summary, indent=2, default=_jsonable))
+        print(json.dumps(finite_or_none(summary), indent=2, default=_jsonable))
         return
     for key, value in summary.items():
         if isinstance(value, float):
@@ -229,6 +246,17 @@ def _print_summary(summary: dict, as_json: bool) -> None:
         elif isinstance(value, (list, tuple)):
             value = ', '.join(f'{x:.6g}' if isinstance(x, float) else str(x) for x in value)
         print(f'{key:>24}: {value}')
+
+
+def finite_or_none(value):
+    """``value`` with every NaN/inf float replaced by None (strict JSON has neither)."""
+    if isinstance(value, dict):
+        return {k: finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_none(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if np.isfinite(value) else None
+    return value
 
 
 def _jsonable(value):

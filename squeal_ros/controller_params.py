@@ -29,7 +29,7 @@ CONTROLLER_SPECS = (
          'Crabbing speed V published by the crabbing_speed strategy while acting.',
          low=0.0, high=10.0, group='controller'),
     Spec('nominal_crabbing_speed', DOUBLE, 50.0e-6, 'm/s',
-         'Crabbing speed restored on release (read from the wheel when it answers).',
+         'Crabbing speed the crabbing_speed strategy restores on release.',
          low=0.0, high=10.0, group='controller'),
     Spec('gain', DOUBLE, 20000.0, 'N s/m',
          'Active control: gain K of u = -K h(v)(t - tau) (h band-pass around the target).',

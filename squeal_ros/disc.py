@@ -14,8 +14,10 @@ Two normalisations of g_mn are offered (see ``../shared/paper/NOTES.md``):
     the velocity impulse response of a unit point force is
     Re Σ -iψ g e^{-iψt}.
 ``paper``
-    ``point_mobility`` times r'² - the scale of Table 1 (the table behaves as
-    if eq 3.6a carried two factors r' instead of one).  The paper's friction
+    ``point_mobility`` times a² - the scale of Table 1, whose values (force and
+    observer at the rim, r' = a) equal the residue times r'² (the table behaves as
+    if eq 3.6a carried two factors r' instead of one).  A constant factor, so that
+    every pair of points (contact, sensor, actuator) is scaled alike.  The paper's friction
     parameters (γ = 15 000 N·s/m, Γ = -100 000 N·s/m) produce its Figures 7-8
     only at this scale.
 
@@ -215,7 +217,7 @@ def green_amplitude(disc: Disc, mode: DiscMode, r: np.ndarray | float, phi: np.n
     g = 1j * mode.radial(r) * mode.radial(r_force) \
         * np.cos(mode.m * (np.asarray(phi, dtype=float) - phi_force)) / denom
     if normalisation == 'paper':
-        g = g * r_force ** 2
+        g = g * disc.outer_radius ** 2
     elif normalisation != 'point_mobility':
         raise ValueError(f"normalisation must be 'paper' or 'point_mobility', "
                          f'got {normalisation!r}')

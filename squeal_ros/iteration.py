@@ -90,6 +90,9 @@ class Simulator:
             ss.a.real, ss.a.imag, ss.b_contact.real, ss.b_contact.imag,
             ss.b_actuator.real, ss.b_actuator.imag, ss.c_contact.real, ss.c_contact.imag,
             ss.c_sensor.real, ss.c_sensor.imag, ss.c_observers.real, ss.c_observers.imag))
+        if old is not None and old.params['excitation.noise_seed'] != \
+                model.params['excitation.noise_seed']:
+            self._noise_rng = np.random.default_rng(model.params['excitation.noise_seed'])
         self._law_id = model.friction.law_id
         self._p = model.friction.packed()
         fb = model.feedback
@@ -139,9 +142,10 @@ class Simulator:
                                        else crabbing_speed, dtype=float), (n,))
         u = np.broadcast_to(np.asarray(control_force, dtype=float), (n,))
         V = np.ascontiguousarray(V)
-        noise = self.model.params['excitation.noise_force']
-        if noise > 0:   # one draw per sample, so chunking does not change the sequence
-            u = u + noise * self._noise_rng.standard_normal(n)
+        psd = self.model.params['excitation.noise_psd']
+        if psd > 0:   # one draw per sample, so chunking does not change the sequence
+            rms = np.sqrt(psd / (2 * self.model.time_step))
+            u = u + rms * self._noise_rng.standard_normal(n)
         u = np.ascontiguousarray(u)
         v = np.empty(n)
         F = np.empty(n)

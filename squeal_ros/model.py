@@ -6,6 +6,7 @@ nodes refuse the same inputs with the same one-line reasons.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -131,8 +132,17 @@ def _disc_from(values: dict[str, Any]) -> disc_mod.Disc:
     if b >= a:
         raise ParameterError('disc.inner_radius', f'{b:g} m must be smaller than '
                              f'disc.outer_radius ({a:g} m); allowed: (0, {a:g}) m')
-    return disc_mod.Disc(a, b, values['disc.thickness'], values['disc.youngs_modulus'],
+    disc = disc_mod.Disc(a, b, values['disc.thickness'], values['disc.youngs_modulus'],
                          values['disc.density'], values['disc.poisson_ratio'])
+    try:
+        stiffness, mass = disc.bending_stiffness, disc.mass_per_area
+    except OverflowError:
+        stiffness, mass = math.inf, math.inf
+    if not (np.isfinite(stiffness) and np.isfinite(mass) and stiffness > 0 and mass > 0):
+        raise ParameterError('disc.thickness', f'gives bending stiffness {stiffness:g} N m and '
+                             f'mass {mass:g} kg/m^2; allowed: values that keep both finite and '
+                             '> 0')
+    return disc
 
 
 def _per_mode(values: dict[str, Any], name: str, count: int, *, allow_empty: bool = False
@@ -158,7 +168,18 @@ def _cached_disc_modes(disc: disc_mod.Disc, mn: list[tuple[int, int]]):
     if key not in _MODE_CACHE:
         if len(_MODE_CACHE) > 32:
             _MODE_CACHE.clear()
-        _MODE_CACHE[key] = disc_mod.disc_modes(disc, mn)
+        try:
+            with np.errstate(all='ignore'):
+                modes = disc_mod.disc_modes(disc, mn)
+        except (RuntimeError, ArithmeticError, ValueError) as err:
+            raise ParameterError('disc.inner_radius', f'the modes of this disc cannot be found '
+                                 f'({err}); allowed: a disc with hub radius b well below a') \
+                from None
+        if not all(np.isfinite([md.omega, md.B, md.C, md.D, md.norm_integral]).all()
+                   and md.norm_integral > 0 for md in modes):
+            raise ParameterError('disc.inner_radius', 'the modes of this disc are not finite; '
+                                 'allowed: a disc with hub radius b well below a')
+        _MODE_CACHE[key] = modes
     return _MODE_CACHE[key]
 
 
@@ -166,11 +187,11 @@ def build_modal_set(values: dict[str, Any]) -> tuple[ModalSet, disc_mod.Disc]:
     """Modal set from ``modes.*``, ``disc.*``, ``contact.*`` and ``observers.*``."""
     m = np.asarray(values['modes.m'], dtype=int)
     n = np.asarray(values['modes.n'], dtype=int)
+    if m.size == 0:
+        raise ParameterError('modes.m', 'is empty; allowed: at least one mode')
     if m.size != n.size:
         raise ParameterError('modes.n', f'has {n.size} entries but modes.m has {m.size}; '
                              f'allowed: {m.size} entries (one per mode)')
-    if m.size == 0:
-        raise ParameterError('modes.m', 'is empty; allowed: at least one mode')
     if len(set(zip(m.tolist(), n.tolist()))) != m.size:
         raise ParameterError('modes.m', 'lists a mode (m, n) twice; allowed: distinct modes')
     count = m.size

@@ -12,12 +12,22 @@ source of parameter values.
 """
 from __future__ import annotations
 
+import re
 from typing import Any, Iterable
 
 import yaml
 
 from . import node_params  # noqa: F401  (registers the node specs)
 from .params import ParameterError, SPEC_BY_NAME, defaults, validate
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML 1.1 loader with YAML 1.2 floats: ``5e-5`` is a number (as for the ROS parser)."""
+
+
+_Loader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$'), list('-+0123456789'))
 
 
 def _flatten(tree: dict, prefix: str = '') -> dict[str, Any]:
@@ -48,7 +58,7 @@ def load_params_file(path: str, node_name: str = 'wheel') -> dict[str, Any]:
     """
     try:
         with open(path, encoding='utf-8') as fh:
-            doc = yaml.safe_load(fh)
+            doc = yaml.load(fh, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
     except OSError as err:
         raise ParameterError('--params-file', f'cannot read {path}: {err.strerror}') from None
     except yaml.YAMLError as err:
@@ -80,15 +90,11 @@ def parse_override(text: str) -> tuple[str, Any]:
     name, raw = text.split(':=', 1)
     name = name.strip()
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ''
+        value = yaml.load(raw, Loader=_Loader) if raw.strip() else ''  # noqa: S506
     except yaml.YAMLError:
         value = raw
-    if isinstance(value, str):
-        # YAML 1.1 reads 5e-5 (no dot) and nan/inf as text; ros2 param reads them as numbers
-        try:
-            value = float(value.replace('.nan', 'nan').replace('.inf', 'inf'))
-        except ValueError:
-            pass
+    if isinstance(value, str) and value.strip().lower() in ('nan', 'inf', '-inf', '+inf'):
+        value = float(value)       # as ros2 param reads them (then refused as non-finite)
     return name, value
 
 

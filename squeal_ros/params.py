@@ -195,7 +195,7 @@ SPECS: tuple[Spec, ...] = (
          'applies to all modes.', low=0.0, high=1.0, high_open=True),
     Spec('modes.normalisation', STRING, 'paper', '',
          "Scale of g_mn for modes.source 'disc': 'paper' = Table 1's scale (point-force residue "
-         "times r'^2, see README); 'point_mobility' = physical point-force residue in m/(N s).",
+         "times a^2, see README); 'point_mobility' = physical point-force residue in m/(N s).",
          choices=NORMALISATIONS),
     Spec('modes.frequency_hz', DOUBLE_ARRAY, [], 'Hz',
          "Natural frequencies f_mn for modes.source 'table'.", low=0.0, low_open=True),
@@ -276,9 +276,11 @@ SPECS: tuple[Spec, ...] = (
     Spec('feedback.force_limit', DOUBLE, 0.0, 'N',
          'Actuator saturation |u| <= limit; 0 = unlimited.', low=0.0),
     # --- broadband excitation (not in the paper) ---
-    Spec('excitation.noise_force', DOUBLE, 0.0, 'N',
-         'RMS of a white force added at the contact every sample (rail roughness, rolling '
-         'noise; white up to 1/(2 Delta t)); 0 = none, as in the paper.', low=0.0, high=1e3),
+    Spec('excitation.noise_psd', DOUBLE, 0.0, 'N^2/Hz',
+         'One-sided power spectral density S of a white force added at the contact (rail '
+         'roughness, rolling noise), white up to 1/(2 Delta t): per-sample rms sqrt(S/(2 '
+         'Delta t)), so the noise floor does not depend on Delta t; 0 = none, as in the paper.',
+         low=0.0, high=1.0),
     Spec('excitation.noise_seed', INT, 1, '', 'Seed of the excitation noise (reproducible).',
          low=0, high=2 ** 31 - 1),
     # --- operating point and iteration (Section 4) ---

@@ -21,6 +21,11 @@ TOPIC_TYPES = {
     'contact_velocity': 'std_msgs/msg/Float64MultiArray',
     'friction_force': 'std_msgs/msg/Float64MultiArray',
     'observer_velocity': 'std_msgs/msg/Float64MultiArray',
+    'feedback_force': 'std_msgs/msg/Float64MultiArray',
+    'friction_spectrum': 'std_msgs/msg/Float64MultiArray',
+    'third_octave_bands': 'std_msgs/msg/Float64MultiArray',
+    'squeal_mode': 'std_msgs/msg/Int32MultiArray',
+    'controller_status': 'std_msgs/msg/String',
     'control_force_block': 'std_msgs/msg/Float64MultiArray',
     'control_force': 'std_msgs/msg/Float64',
     'crabbing_speed': 'std_msgs/msg/Float64',
@@ -131,13 +136,25 @@ def read_run(path: str | os.PathLike, topic: str | None = None):
     ``modes`` is an object with ``frequency_hz`` and ``labels`` when known.
     """
     p = Path(path)
+    if not p.exists():
+        raise ValueError(f'{p}: no such file or directory')
     if p.suffix == '.npz':
         with np.load(p) as data:
+            missing = [k for k in ('t', 'velocity') if k not in data]
+            if missing:
+                raise ValueError(f'{p}: lacks {", ".join(missing)}; allowed: an npz written by '
+                                 'squeal simulate --out')
             modes = None
             if 'mode_frequency_hz' in data:
                 modes = _Modes(data['mode_frequency_hz'], data['mode_m'], data['mode_n'])
-            return data['t'], data['velocity'], data['friction_force'], modes
-    t, v, found = read_bag_blocks(p, topic or 'contact_velocity')
+            F = data['friction_force'] if 'friction_force' in data else None
+            return data['t'], data['velocity'], F, modes
+    try:
+        t, v, found = read_bag_blocks(p, topic or 'contact_velocity')
+    except ValueError:
+        raise
+    except Exception as err:     # rosbags' reader errors: not a bag
+        raise ValueError(f'{p}: not a run (.npz) or a rosbag2 recording: {err}') from None
     sibling = (found[:-len('contact_velocity')] if found.endswith('contact_velocity')
                else '') + 'friction_force'
     try:

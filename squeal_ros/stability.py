@@ -1,8 +1,9 @@
 """Linear stability of the friction-coupled disc about the slip branch (Section 5.3).
 
-Linearising F(v) about the steady state v = 0 (the disc at rest while the rail
-slides under it at V) gives F ≈ F(0) + γ_eff v with γ_eff = dF/dv at v = 0 (γ
-itself for the linear and stick/slip laws).  The constant part only shifts the
+Linearising F(v) about the steady state v* (the disc at rest while the rail
+slides under it at V: v* = 0 for the disc's modes, see :func:`operating_point`)
+gives F ≈ F(v*) + γ_eff (v - v*) with γ_eff = dF/dv at v* (γ itself for the
+linear and stick/slip laws).  The constant part only shifts the
 static deflection; stability is decided by
 
     J_{k+1} = a J_k + b γ_eff Re(c · J_k)          (discrete, the iteration itself)
@@ -40,9 +41,33 @@ class ModeStability:
         return self.growth_rate_per_s > 0
 
 
-def effective_slope(model: Model, velocity: float = 0.0) -> float:
-    """γ_eff = dF/dv [N·s/m] of the model's friction law at v = ``velocity``, V = model V."""
-    return model.friction.slope(velocity, model.crabbing_speed)
+def operating_point(model: Model) -> float:
+    """Steady contact velocity v* [m/s] about which the system is linearised.
+
+    A constant force F gives the steady modal state J* = b F/(1 - a), hence
+    v* = -Re(Σ g_mn) F(v*): zero for the disc's purely imaginary g_mn, not for a
+    measured table with real parts.  Solved for v* by bracketing around 0.
+    """
+    kappa = -float(np.sum(model.modes.g.real))
+    V = model.crabbing_speed
+    if kappa == 0.0:
+        return 0.0
+
+    def h(v: float) -> float:
+        return v - kappa * float(model.friction(v, V))
+
+    span = max(abs(kappa * float(model.friction(0.0, V))), abs(V), 1e-12)
+    for _ in range(60):
+        if np.sign(h(-span)) != np.sign(h(span)):
+            return float(optimize.brentq(h, -span, span, xtol=1e-15, rtol=1e-12))
+        span *= 2
+    raise ValueError('no steady operating point v* = -Re(sum g) F(v*) found')
+
+
+def effective_slope(model: Model, velocity: float | None = None) -> float:
+    """γ_eff = dF/dv [N·s/m] of the friction law at the operating point (or ``velocity``)."""
+    v = operating_point(model) if velocity is None else velocity
+    return model.friction.slope(v, model.crabbing_speed)
 
 
 def system_matrix(model: Model, slope: float | None = None, method: str = 'discrete'

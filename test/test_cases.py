@@ -78,7 +78,7 @@ def test_raising_the_squealing_modes_loss_factor_removes_the_squeal():
 
 
 def test_physical_normalisation_needs_scaled_friction_for_same_behaviour():
-    """Only gamma g matters (NOTES.md): point mobility with gamma / a^2 gives the same run."""
+    """Only gamma g matters (NOTES.md): point mobility with gamma * a^2 gives the same run."""
     a2 = 0.038 ** 2
     paper = case_model('fig8b.yaml')
     point = case_model('fig8b.yaml', modes__normalisation='point_mobility',
@@ -99,16 +99,18 @@ def test_other_laws_squeal_with_falling_friction():
     assert np.all(np.isfinite(tail)) and np.ptp(tail) > 0.5 * V
 
 
-def test_noise_excitation_sets_a_floor_that_scales_with_its_rms():
-    """A lubricated (stable) wheel under white contact force rings at its modes: the level
-    follows the force, +20 dB per factor 10, with the lightly damped (3,1) on top."""
+def test_noise_excitation_sets_a_floor_that_follows_its_psd_not_the_time_step():
+    """A lubricated (stable) wheel under a white contact force rings at its modes: the level
+    follows the force PSD (+10 dB per factor 10) and not Delta t, with (3,1) on top."""
     from squeal_ros.analysis import analyze_frame
-    levels = []
-    for rms in (0.01, 0.1):
-        model = case_model('fig8b.yaml', friction__gamma=2000.0, excitation__noise_force=rms)
-        v = simulate(model, 0.3).velocity[-16000:]
+    levels = {}
+    for psd, dt in ((1e-9, 6e-6), (1e-8, 6e-6), (1e-8, 3e-6)):
+        model = case_model('fig8b.yaml', friction__gamma=2000.0, excitation__noise_psd=psd,
+                           time_step=dt)
+        v = simulate(model, 1.0).velocity[-int(0.5 / dt):]
         frame = analyze_frame(v, model.sample_rate)
         assert frame.frequency_hz == pytest.approx(model.modes.frequency_hz[3], rel=0.01)
-        levels.append(frame.level_db)
-    assert levels[1] - levels[0] == pytest.approx(20.0, abs=1.0)
-    assert levels[0] < 60          # far below the 91 dB squeal
+        levels[psd, dt] = frame.level_db
+    assert levels[1e-8, 6e-6] - levels[1e-9, 6e-6] == pytest.approx(10.0, abs=1.5)
+    assert levels[1e-8, 3e-6] == pytest.approx(levels[1e-8, 6e-6], abs=1.5)
+    assert levels[1e-9, 6e-6] < 60          # far below the 91 dB squeal

@@ -19,7 +19,7 @@ P = Parameter
 
 def demo(ctx, strategy, duration, on, off, noise=0.0):
     return run_demo(SimpleNamespace(strategy=strategy, duration=duration, control_on=on,
-                                    control_off=off, plot=None, noise=noise), context=ctx)
+                                    control_off=off, plot=None, noise_psd=noise), context=ctx)
 
 
 def levels(summary):
@@ -147,3 +147,68 @@ def test_killed_controller_does_not_hang_a_lockstep_wheel(ros_context):
     wheel.stop()
     ex.shutdown()
     wheel.destroy_node()
+
+
+def test_unanswered_parameter_call_times_out_and_the_measure_still_acts_later(ros_context):
+    """A wheel whose parameter service never answers: no false 'applied', a timeout, retry."""
+    ctl = ControllerNode(context=ros_context, parameter_overrides=[
+        P('strategy', value='friction_modifier'), P('trigger_hold', value=0.0),
+        P('target_node', value='mute_wheel')])
+    mute = rclpy.create_node('mute_wheel', context=ros_context)
+    mute.declare_parameter('friction.gamma', 15000.0)
+    src = rclpy.create_node('squeal_source2', context=ros_context)
+    pub = src.create_publisher(Bool, 'squealing', 10)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(ctl)
+    ex.add_node(src)
+    wheel_ex = SingleThreadedExecutor(context=ros_context)   # not spun: requests go unanswered
+    wheel_ex.add_node(mute)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 4.0:
+        pub.publish(Bool(data=True))
+        ex.spin_once(timeout_sec=0.05)
+    assert ctl.counts['service_timeout'] >= 1
+    assert not ctl.acting and not any('applied' in a['action'] for a in ctl.actions)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 5.0 and not ctl.acting:   # the wheel answers again
+        pub.publish(Bool(data=True))
+        ex.spin_once(timeout_sec=0.02)
+        wheel_ex.spin_once(timeout_sec=0.02)
+    assert ctl.acting
+    assert mute.get_parameter('friction.gamma').value == pytest.approx(2000.0)
+    ctl.set_parameters([P('enabled', value=False)])           # release restores gamma
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 5.0 and ctl.acting:
+        ex.spin_once(timeout_sec=0.02)
+        wheel_ex.spin_once(timeout_sec=0.02)
+    assert not ctl.acting and mute.get_parameter('friction.gamma').value == 15000.0
+    ex.shutdown()
+    wheel_ex.shutdown()
+    for n in (ctl, mute, src):
+        n.destroy_node()
+
+
+def test_switching_strategy_releases_the_measure_in_force(ros_context):
+    from std_msgs.msg import Float64
+    ctl = ControllerNode(context=ros_context, parameter_overrides=[
+        P('strategy', value='crabbing_speed'), P('trigger_hold', value=0.0)])
+    src = rclpy.create_node('squeal_source3', context=ros_context)
+    pub = src.create_publisher(Bool, 'squealing', 10)
+    speeds = []
+    src.create_subscription(Float64, 'crabbing_speed', lambda m: speeds.append(m.data), 10)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(ctl)
+    ex.add_node(src)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 2.0 and not ctl.acting:
+        pub.publish(Bool(data=True))
+        ex.spin_once(timeout_sec=0.05)
+    assert ctl.acting
+    ctl.set_parameters([P('strategy', value='friction_modifier')])
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.0:
+        ex.spin_once(timeout_sec=0.05)
+    assert speeds[0] == pytest.approx(5e-6) and speeds[-1] == pytest.approx(50e-6)
+    ex.shutdown()
+    ctl.destroy_node()
+    src.destroy_node()

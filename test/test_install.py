@@ -14,7 +14,7 @@ import pytest
 
 from helpers import ROOT
 
-EXECUTABLES = ['wheel', 'spectrum', 'controller', 'demo']
+EXECUTABLES = ['wheel', 'spectrum', 'controller', 'demo', 'record']
 
 
 @pytest.fixture(scope='module')

@@ -134,11 +134,11 @@ def test_set_model_keeps_modal_state_of_common_modes():
 
 
 def test_excitation_noise_is_chunk_invariant_and_seeded():
-    model = build_model({'excitation.noise_force': 0.01, 'excitation.noise_seed': 7})
+    model = build_model({'excitation.noise_psd': 1e-9, 'excitation.noise_seed': 7})
     one = Simulator(model).advance(20000)
     sim = Simulator(model)
     parts = [sim.advance(k) for k in (1, 4999, 15000)]
     assert np.array_equal(np.concatenate([p.velocity for p in parts]), one.velocity)
-    other = Simulator(build_model({'excitation.noise_force': 0.01,
+    other = Simulator(build_model({'excitation.noise_psd': 1e-9,
                                    'excitation.noise_seed': 8})).advance(20000)
     assert not np.array_equal(other.velocity, one.velocity)

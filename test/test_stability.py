@@ -88,3 +88,18 @@ def test_continuous_and_discrete_agree_for_small_time_step():
     for mn in d:
         assert d[mn].frequency_hz == pytest.approx(c[mn].frequency_hz, rel=1e-3)
         assert d[mn].growth_rate_per_s == pytest.approx(c[mn].growth_rate_per_s, abs=20)
+
+
+def test_measured_table_with_real_g_is_linearised_at_its_steady_velocity():
+    """With Re g != 0 a constant force moves the contact: v* = -Re(sum g) F(v*)."""
+    from squeal_ros.iteration import Simulator
+    from squeal_ros.stability import effective_slope, operating_point
+    model = case_model('fig7b.yaml', 'table1_modes.yaml', friction__law='creep_curve',
+                       friction__normal_load=10.0, friction__rolling_speed=0.01,
+                       friction__saturation_creepage=1e-3, friction__falling_creepage=5e-3,
+                       friction__mu_static=0.3, friction__mu_dynamic=0.2,
+                       modes__g_real=[2e-6] * 5, modes__loss_factor=[0.2])
+    v_star = operating_point(model)
+    v_sim = Simulator(model).advance(int(0.05 / model.time_step)).velocity[-1]
+    assert v_star == pytest.approx(v_sim, rel=1e-3)
+    assert effective_slope(model) == pytest.approx(model.friction.slope(v_sim, 50e-6), rel=1e-3)

@@ -60,6 +60,9 @@ from .ros_params import declare_specs, watch_specs
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 #: blocks of dither force sent ahead of the stream (the wheel accepts up to 100)
 DITHER_LEAD = 5
+#: seconds a wheel parameter call may take before it is cancelled and retried
+SERVICE_TIMEOUT = 2.0
+OPERATIONAL = ('friction_modifier', 'crabbing_speed')
 
 
 class Bandpass:
@@ -99,7 +102,11 @@ class ControllerNode(Node):
         self.acting = False
         self.actions: list[dict[str, Any]] = []
         self._original_gamma: float | None = None
-        self._pending_call = None
+        self._acted: str | None = None           # whose operational measure is in force
+        self._release_wanted: str | None = None  # why a release is due (retried until done)
+        self._pending = None                     # the one outstanding wheel parameter call
+        self._pending_since = 0.0
+        self._forcing = False                    # active/dither force being sent
         self._squeal_frequency = 0.0
         self._filter: Bandpass | None = None
         self._filter_f = 0.0
@@ -108,7 +115,7 @@ class ControllerNode(Node):
         self._next_sample: int | None = None   # first sample index of the next block
         self._dt: float | None = None
         self.counts = {'malformed_block': 0, 'gap': 0, 'service_unavailable': 0,
-                       'blocks_sent': 0}
+                       'service_timeout': 0, 'blocks_sent': 0, 'dither_above_nyquist': 0}
         self.create_timer(0.05, self._tick)
         self._publish_status('started')
 
@@ -118,10 +125,11 @@ class ControllerNode(Node):
             return 'target_node: read only while running; allowed: set it at start-up'
         was_enabled = self.cfg['enabled']
         self.cfg.update(updates)
-        if 'strategy' in updates or ('enabled' in updates and not updates['enabled']):
-            if self.acting:
-                self._release('control disabled' if not self.cfg['enabled']
-                              else 'strategy changed')
+        if self.acting and (('strategy' in updates and updates['strategy'] != self._acted)
+                            or not self.cfg['enabled']):
+            self._release_wanted = ('control disabled' if not self.cfg['enabled']
+                                    else 'strategy changed')
+            self._release(self._release_wanted)
         if 'enabled' in updates and updates['enabled'] != was_enabled:
             self._publish_status('enabled' if updates['enabled'] else 'disabled')
         if {'target_frequency', 'band_q'} & set(updates):
@@ -141,7 +149,18 @@ class ControllerNode(Node):
 
     def _tick(self) -> None:
         """Operational strategies: trigger after trigger_hold, release after release_after."""
-        if self.cfg['strategy'] not in ('friction_modifier', 'crabbing_speed'):
+        if self._pending is not None and not self._pending.done() \
+                and time.monotonic() - self._pending_since > SERVICE_TIMEOUT:
+            self._pending.cancel()
+            self._pending = None
+            self.counts['service_timeout'] += 1
+            self.get_logger().warning(f"wheel '{self.cfg['target_node']}' did not answer within "
+                                      f'{SERVICE_TIMEOUT:g} s; will retry',
+                                      throttle_duration_sec=5.0)
+        if self.acting and self._release_wanted:
+            self._release(self._release_wanted)
+            return
+        if self.cfg['strategy'] not in OPERATIONAL:
             return
         held = time.monotonic() - self._since
         if self.cfg['enabled'] and not self.acting and self.squealing \
@@ -152,62 +171,71 @@ class ControllerNode(Node):
 
     def _act(self) -> None:
         if self.cfg['strategy'] == 'friction_modifier':
-            if not self._set_wheel_gamma(self.cfg['lubricated_gamma'], remember=True):
-                return
-            what = f"friction modifier applied: gamma -> {self.cfg['lubricated_gamma']:g} N s/m"
-        else:
-            self._speed_pub.publish(Float64(data=float(self.cfg['reduced_crabbing_speed'])))
-            what = f"crabbing speed lowered to {self.cfg['reduced_crabbing_speed']:g} m/s"
-        self.acting = True
-        self._publish_status(what)
+            if self._original_gamma is None:
+                self._call('get', self._params.get_parameters, ['friction.gamma'])
+            else:
+                self._set_gamma(self.cfg['lubricated_gamma'], 'apply')
+            return
+        self._speed_pub.publish(Float64(data=float(self.cfg['reduced_crabbing_speed'])))
+        self._engaged('crabbing_speed',
+                      f"crabbing speed lowered to {self.cfg['reduced_crabbing_speed']:g} m/s")
 
     def _release(self, why: str) -> None:
-        if self.cfg['strategy'] == 'friction_modifier' or self._original_gamma is not None:
-            if self._original_gamma is not None:
-                if not self._set_wheel_gamma(self._original_gamma, remember=False):
-                    return
-                what = f'friction modifier worn off: gamma -> {self._original_gamma:g} N s/m'
-                self._original_gamma = None
-            else:
-                what = 'released'
-        else:
-            self._speed_pub.publish(Float64(data=float(self.cfg['nominal_crabbing_speed'])))
-            what = f"crabbing speed restored to {self.cfg['nominal_crabbing_speed']:g} m/s"
-        self.acting = False
-        self._publish_status(f'{what} ({why})')
+        self._release_wanted = why
+        if self._acted == 'friction_modifier':
+            self._set_gamma(self._original_gamma, 'restore')
+            return
+        self._speed_pub.publish(Float64(data=float(self.cfg['nominal_crabbing_speed'])))
+        self._disengaged(f"crabbing speed restored to {self.cfg['nominal_crabbing_speed']:g} "
+                         f'm/s ({why})')
 
-    def _set_wheel_gamma(self, gamma: float, remember: bool) -> bool:
-        """Asynchronously set the wheel's friction.gamma; False when the wheel is away."""
-        if self._pending_call is not None and not self._pending_call.done():
-            return False
+    def _engaged(self, strategy: str, what: str) -> None:
+        self.acting, self._acted = True, strategy
+        self._publish_status(what)
+
+    def _disengaged(self, what: str) -> None:
+        self.acting, self._acted, self._release_wanted = False, None, None
+        self._publish_status(what)
+
+    # wheel parameter calls: one at a time, asynchronous, cancelled after SERVICE_TIMEOUT
+    def _call(self, kind: str, method, argument) -> None:
+        if self._pending is not None and not self._pending.done():
+            return
         if not self._params.services_are_ready():
             self.counts['service_unavailable'] += 1
             self.get_logger().warning(f"wheel '{self.cfg['target_node']}' parameter service "
                                       'not available; will retry', throttle_duration_sec=5.0)
-            return False
-        if remember:
-            future = self._params.get_parameters(['friction.gamma'])
-            future.add_done_callback(self._remember_gamma)
-        self._pending_call = self._params.set_parameters(
-            [Parameter('friction.gamma', value=float(gamma))])
-        self._pending_call.add_done_callback(self._check_set)
-        return True
+            return
+        self._pending, self._pending_since = method(argument), time.monotonic()
+        self._pending.add_done_callback(lambda future: self._answered(kind, future))
 
-    def _remember_gamma(self, future) -> None:
+    def _set_gamma(self, gamma: float, kind: str) -> None:
+        self._call(kind, self._params.set_parameters,
+                   [Parameter('friction.gamma', value=float(gamma))])
+
+    def _answered(self, kind: str, future) -> None:
+        if future.cancelled():
+            return
         try:
-            values = future.result().values
-            if values and self._original_gamma is None:
-                self._original_gamma = float(values[0].double_value)
+            result = future.result()
         except Exception as err:  # the wheel went away mid-call
-            self.get_logger().warning(f'reading friction.gamma failed: {err}')
-
-    def _check_set(self, future) -> None:
-        try:
-            results = future.result().results
-            if results and not results[0].successful:
-                self._publish_status(f'wheel refused: {results[0].reason}')
-        except Exception as err:
-            self.get_logger().warning(f'setting friction.gamma failed: {err}')
+            self.get_logger().warning(f'wheel parameter call failed: {err}')
+            return
+        self._pending = None
+        if kind == 'get':
+            if result.values:
+                self._original_gamma = float(result.values[0].double_value)
+                self._set_gamma(self.cfg['lubricated_gamma'], 'apply')
+            return
+        if result.results and not result.results[0].successful:
+            self._publish_status(f'wheel refused: {result.results[0].reason}')
+        elif kind == 'apply':
+            self._engaged('friction_modifier', 'friction modifier applied: gamma -> '
+                          f"{self.cfg['lubricated_gamma']:g} N s/m")
+        else:
+            gamma, self._original_gamma = self._original_gamma, None
+            self._disengaged(f'friction modifier worn off: gamma -> {gamma:g} N s/m '
+                             f'({self._release_wanted})')
 
     # -------------------------------------------------------------- force strategies
     def _on_velocity(self, msg: Float64MultiArray) -> None:
@@ -236,6 +264,12 @@ class ControllerNode(Node):
         t_next = (first + n + np.arange(lead * n)) * dt
         if not self.cfg['enabled']:
             u = np.zeros(n)
+        elif strategy == 'dither' and self.cfg['dither_frequency'] >= 0.5 / dt:
+            self.counts['dither_above_nyquist'] += 1
+            self.get_logger().warning(f"dither_frequency {self.cfg['dither_frequency']:g} Hz is "
+                                      f'above the stream\'s Nyquist frequency {0.5 / dt:g} Hz; '
+                                      'no dither sent', throttle_duration_sec=5.0)
+            u = np.zeros(len(t_next))
         elif strategy == 'dither':
             u = self.cfg['dither_amplitude'] * np.sin(2 * np.pi * self.cfg['dither_frequency']
                                                       * t_next)
@@ -244,10 +278,10 @@ class ControllerNode(Node):
         u = np.clip(u, -self.cfg['force_limit'], self.cfg['force_limit'])
         self._force_pub.publish(make_block(t_next, u))
         self.counts['blocks_sent'] += 1
-        acting = bool(self.cfg['enabled'] and np.any(u != 0))
-        if acting != self.acting:
-            self.acting = acting
-            self._publish_status(f'{strategy} force ' + ('on' if acting else 'off'))
+        forcing = bool(self.cfg['enabled'] and np.any(u != 0))
+        if forcing != self._forcing:
+            self._forcing = forcing
+            self._publish_status(f'{strategy} force ' + ('on' if forcing else 'off'))
 
     def _active_force(self, v: np.ndarray, n: int, dt: float) -> np.ndarray:
         f = self.cfg['target_frequency'] or self._squeal_frequency

@@ -30,6 +30,7 @@ from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32MultiArray, String
 
 from ..analysis import analyze_frame
+from ..cli import finite_or_none
 from ..controller_params import CONTROLLER_STRATEGIES
 from ..params import ParameterError
 from .blocks import BlockError, read_block
@@ -130,9 +131,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('--control-on', type=float, default=4.0, help='sim time control starts (4)')
     p.add_argument('--control-off', type=float, default=11.0,
                    help='sim time control stops (11); >= duration keeps it on')
-    p.add_argument('--noise', type=float, default=0.003, metavar='N',
-                   help='rms of a white contact force (rail roughness) [N] so that a quiet '
-                   'wheel has a noise floor (0.003); 0 = none, as in the paper')
+    p.add_argument('--noise-psd', type=float, default=1e-10, metavar='S',
+                   help='PSD of a white contact force (rail roughness) [N^2/Hz], so that a '
+                   'quiet wheel has a noise floor (1e-10, about 3 mN rms at 6 us); 0 = none')
     p.add_argument('--plot', metavar='RUN.png', help='plot of the whole run')
     p.add_argument('--json', action='store_true', help='print the summary as JSON')
     return p
@@ -140,7 +141,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def run_demo(opts, context=None) -> dict:
     """Run the demo (nodes on one executor); return the summary dict."""
-    wheel_over = [Parameter('excitation.noise_force', value=float(getattr(opts, 'noise', 0.0)))]
+    wheel_over = [Parameter('excitation.noise_psd', value=float(getattr(opts, 'noise_psd', 0.0)))]
     if opts.strategy == 'active':
         wheel_over += [Parameter('lockstep', value=True),
                        Parameter('lockstep_timeout', value=2.0),
@@ -235,7 +236,7 @@ def main(args=None) -> int:
     try:
         summary = run_demo(opts)
         if opts.json:
-            print(json.dumps(summary, indent=2))
+            print(json.dumps(finite_or_none(summary), indent=2))
         else:
             _print_summary(summary)
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -17,6 +17,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rcl_interfaces.msg import ParameterDescriptor
 
+from ..params import ParameterError
 from ..recording import TOPIC_TYPES, BagRecorder
 from .entry import spin_node
 
@@ -49,10 +50,16 @@ class RecordNode(Node):
         for topic in topics:
             key = topic.strip('/').split('/')[-1]
             if key not in TOPIC_TYPES:
-                raise ValueError(f'topics: {topic!r} has no known type; allowed: '
-                                 + ', '.join(sorted(TOPIC_TYPES)))
+                super().destroy_node()
+                raise ParameterError('topics', f'{topic!r} has no known type; allowed: '
+                                     + ', '.join(sorted(TOPIC_TYPES)))
             resolved[self.resolve_topic_name(topic)] = TOPIC_TYPES[key]
-        self.recorder = BagRecorder(output, resolved)
+        try:
+            self.recorder = BagRecorder(output, resolved)
+        except FileExistsError as err:
+            super().destroy_node()
+            raise ParameterError('output', f'{err}; allowed: a path that does not exist yet') \
+                from None
         qos = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE)
         self._subs = [self.create_subscription(_msg_class(msgtype), name,
                                                self._writer_for(name), qos, raw=True)
