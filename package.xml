@@ -20,9 +20,11 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-numba-pip</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- numba (the fast kernel) and rosbags (recordings) have no rosdep key for Ubuntu
+       Noble; install them with pip (requirements.txt pins them, README says how). -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

@@ -14,8 +14,6 @@ import time
 os.environ.setdefault('NUMBA_NUM_THREADS', '1')
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-import numpy as np  # noqa: E402
-
 from squeal_ros.disc import Disc, disc_modes  # noqa: E402
 from squeal_ros.iteration import Simulator  # noqa: E402
 from squeal_ros.model import build_model  # noqa: E402

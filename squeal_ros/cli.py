@@ -269,11 +269,17 @@ def _jsonable(value):
 
 def _cmd_analyze(args) -> int:
     from .recording import read_run
+    from .recording import longest_contiguous
     t, velocity, friction_force, modes = read_run(args.path, topic=args.topic)
     if modes is None and (args.params_file or args.param):
         modes = _model(args).modes
+    part, gaps = longest_contiguous(t)       # a recording may have dropped blocks
+    t, velocity = t[part], velocity[part]
+    friction_force = friction_force[part] if friction_force is not None else None
     from .analysis import analyze_run
     summary = analyze_run(t, velocity, friction_force, modes=modes).to_dict()
+    summary['gaps'] = gaps
+    summary['analysed_s'] = [float(t[0]), float(t[-1])] if len(t) else None
     summary['dominant_frequency_hz'] = summary.get('frequency_hz')
     _print_summary(summary, args.json)
     return 0

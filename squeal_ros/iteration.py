@@ -122,10 +122,6 @@ class Simulator:
         self._ring[:] = 0
         self._fz[:] = 0
 
-    def modal_velocity(self) -> np.ndarray:
-        """Per-component contribution Re(c J) to the current contact velocity [m/s]."""
-        return (self.state.c_contact * self.J).real
-
     def advance(self, n: int, crabbing_speed=None, control_force=0.0) -> Block:
         """Advance ``n`` samples.
 

@@ -166,6 +166,22 @@ def read_run(path: str | os.PathLike, topic: str | None = None):
     return t, v, F, None
 
 
+def longest_contiguous(t: np.ndarray) -> tuple[slice, int]:
+    """Slice of the longest stretch of ``t`` without gaps, and the number of gaps.
+
+    A gap is a step larger than 1.5 times the median sample interval (a dropped
+    block, or a restart of the wheel).
+    """
+    if len(t) < 3:
+        return slice(0, len(t)), 0
+    step = np.diff(t)
+    dt = float(np.median(step))
+    breaks = np.flatnonzero((step > 1.5 * dt) | (step <= 0)) + 1
+    edges = np.concatenate([[0], breaks, [len(t)]])
+    k = int(np.argmax(np.diff(edges)))
+    return slice(int(edges[k]), int(edges[k + 1])), int(len(breaks))
+
+
 class _Modes:
     """Minimal modal table (frequency_hz, labels) for analysis of stored runs."""
 

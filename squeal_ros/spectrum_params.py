@@ -56,8 +56,9 @@ SPECTRUM_SPECS = (
          '(fs/2)/10^0.1 of the stream when above.', low=0.0, low_open=True, high=1e7,
          group='spectrum'),
     Spec('detector.on_prominence', DOUBLE, 10.0, 'dB',
-         'One-third-octave tonal prominence (ISO 1996-2 Annex K, mean of the adjacent '
-         'bands) at or above which a window counts towards squealing.', low=-100.0,
+         'One-third-octave tonal prominence (band level minus the mean of its two neighbours; '
+         'ISO 1996-2 Annex K uses the margin over both) at or above which a window counts '
+         'towards squealing.', low=-100.0,
          high=200.0, group='spectrum'),
     Spec('detector.off_prominence', DOUBLE, 6.0, 'dB',
          'Prominence below which a window counts towards not squealing '

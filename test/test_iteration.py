@@ -91,11 +91,15 @@ def test_crabbing_speed_and_control_per_chunk_change_the_run():
     model = build_model({})
     a = Simulator(model).advance(20000)
     b = Simulator(model).advance(20000, crabbing_speed=25e-6)
-    c = Simulator(model).advance(20000, control_force=0.1)
+    u = 0.1 * np.sin(np.arange(20000) / 50.0)
+    c = Simulator(model).advance(20000, control_force=u)
     assert not np.array_equal(a.velocity, b.velocity)
-    assert np.allclose(c.friction_force - 0.1, Simulator(model).advance(20000, control_force=0.1)
-                       .friction_force - 0.1)
     assert not np.array_equal(a.velocity, c.velocity)
+    # the published force is the friction law at the sample's velocity plus the control
+    assert np.allclose(c.friction_force, model.friction(c.velocity, 50e-6) + u,
+                       rtol=1e-12, atol=1e-12)
+    assert np.allclose(b.friction_force, model.friction(b.velocity, 25e-6), rtol=1e-12,
+                       atol=1e-12)
 
 
 def test_time_step_too_large_is_refused_with_a_clear_message():

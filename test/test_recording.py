@@ -12,6 +12,8 @@ from squeal_ros.nodes.blocks import make_block
 from squeal_ros.nodes.record import RecordNode
 from squeal_ros.recording import BagRecorder, bag_summary, read_bag_blocks, read_run
 
+from helpers import ROOT
+
 
 def test_bag_round_trip_without_ros_graph(tmp_path):
     t = np.arange(3000) * 6e-6
@@ -68,3 +70,27 @@ def test_record_node_writes_live_topics(ros_context, tmp_path):
     assert bag_summary(out) == {'/contact_velocity': 4, '/friction_force': 4, '/crabbing_speed': 1}
     t2, v2, F2, _ = read_run(out)
     assert np.array_equal(t2, t) and np.array_equal(v2, v) and np.array_equal(F2, 2 * v)
+
+
+def test_cli_analyzes_a_recording_with_a_dropped_block(tmp_path, capsys):
+    import json
+    from squeal_ros.cli import main
+    from squeal_ros.iteration import simulate
+    from squeal_ros.model import build_model
+    run = simulate(build_model({}), 0.3)
+    path = tmp_path / 'bag'
+    with BagRecorder(path, {'/contact_velocity': 'std_msgs/msg/Float64MultiArray',
+                            '/friction_force': 'std_msgs/msg/Float64MultiArray'}) as rec:
+        for k, i in enumerate(range(0, len(run.t), 1667)):
+            if k == 10:
+                continue                                    # a dropped block
+            sl = slice(i, i + 1667)
+            rec.write('/contact_velocity', i, serialize_message(make_block(run.t[sl],
+                                                                           run.velocity[sl])))
+            rec.write('/friction_force', i, serialize_message(make_block(
+                run.t[sl], run.friction_force[sl])))
+    assert main(['analyze', str(path), '--params-file', f'{ROOT}/config/wheel.yaml',
+                 '--json']) == 0
+    verdict = json.loads(capsys.readouterr().out)
+    assert verdict['gaps'] == 1 and verdict['mode'] == [3, 1]
+    assert verdict['frequency_hz'] == pytest.approx(6460, rel=0.005)

@@ -52,7 +52,8 @@ Analysis (same code and definitions as ``squeal analyze``)
   density scaling ((m/s)²/Hz; ∫ psd df = mean square), segments averaged.
 * Peak: highest bin in [fmin, fmax], refined by Gaussian interpolation.
 * ``squeal_level``: the PSD integrated over ±3 bins around the peak.
-* Prominence: one-third-octave method (ISO 1996-2 Annex K), band level minus the
+* Prominence: one-third-octave method after ISO 1996-2 Annex K (which asks for a
+  margin over both neighbours): here the band level minus the
   mean of the two adjacent band levels.
 * ``squealing``: :class:`~squeal_ros.analysis.SquealDetector`, on at
   prominence >= ``detector.on_prominence`` and overall level >=

@@ -147,7 +147,7 @@ from ..model import Model, build_model
 from ..params import SPEC_BY_NAME, ParameterError, Spec
 from .blocks import BlockError, make_block, read_block
 from .entry import spin_node
-from .ros_params import _typed_default, conform, declare_specs, descriptor_for  # noqa: F401
+from .ros_params import conform, declare_specs
 
 GROUPS = ('model', 'wheel')
 
@@ -523,6 +523,7 @@ class WheelNode(Node):
                              f'samples is longer than {HORIZON_BLOCKS} blocks ({horizon})')
                 return
             self._segments.append((s, np.array(x, dtype=float)))
+            self._bound_schedule()
             self._touch_control()
             return
         first, last = t[0] / dt, t[-1] / dt
@@ -551,7 +552,17 @@ class WheelNode(Node):
                          f't = {s * dt:.6g} s (already simulated)')
             vals, k0 = vals[drop:], s
         self._segments.append((k0, vals))
+        self._bound_schedule()
         self._touch_control()
+
+    def _bound_schedule(self) -> None:
+        """Keep the queued control samples within 2 horizons (memory stays bounded)."""
+        total = sum(len(v) for _, v in self._segments)
+        while total > 2 * HORIZON_BLOCKS * self._B and len(self._segments) > 1:
+            _, old = self._segments.pop(0)
+            total -= len(old)
+            self._report('control_force_block.flood', 'dropped the oldest scheduled control '
+                         'block: more control input queued than two horizons')
 
     def _covered(self, s: int) -> bool:
         return any(k0 <= s < k0 + len(v) for k0, v in self._segments)
