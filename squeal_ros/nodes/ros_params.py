@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Iterable
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -36,9 +37,15 @@ def descriptor_for(spec: Spec) -> ParameterDescriptor:
         description=f'{spec.description}{unit} Allowed: {spec.range_text()}.',
         additional_constraints=f'allowed: {spec.range_text()}',
         read_only=spec.read_only, dynamic_typing=False)
-    if spec.kind == DOUBLE and spec.low is not None and spec.high is not None:
+    # ROS ranges are closed: state them only when the spec's are (the reason text always is)
+    closed = (spec.low is not None and spec.high is not None and not spec.low_open
+              and not spec.high_open)
+    if closed and spec.kind == DOUBLE:
         d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
                                                      to_value=float(spec.high), step=0.0)]
+    elif closed and spec.kind == INT:
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                        step=1)]
     return d
 
 
