@@ -212,3 +212,31 @@ def test_switching_strategy_releases_the_measure_in_force(ros_context):
     ex.shutdown()
     ctl.destroy_node()
     src.destroy_node()
+
+
+def test_friction_modifier_is_reapplied_to_a_restarted_wheel(ros_context):
+    ctl = ControllerNode(context=ros_context, parameter_overrides=[
+        P('strategy', value='friction_modifier'), P('trigger_hold', value=0.0),
+        P('release_after', value=3600.0)])
+    src = rclpy.create_node('squeal_source4', context=ros_context)
+    pub = src.create_publisher(Bool, 'squealing', 10)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(ctl)
+    ex.add_node(src)
+    for round_ in range(2):
+        wheel = WheelNode(context=ros_context, parameter_overrides=[
+            P('real_time_factor', value=1.0)])
+        ex.add_node(wheel)
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 6.0 and \
+                wheel.get_parameter('friction.gamma').value != 2000.0:
+            pub.publish(Bool(data=True))
+            ex.spin_once(timeout_sec=0.02)
+        assert wheel.get_parameter('friction.gamma').value == 2000.0, round_
+        wheel.stop()
+        ex.remove_node(wheel)
+        wheel.destroy_node()
+    assert ctl.acting and any('again' in a['action'] for a in ctl.actions)
+    ex.shutdown()
+    ctl.destroy_node()
+    src.destroy_node()

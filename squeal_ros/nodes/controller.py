@@ -63,6 +63,8 @@ DITHER_LEAD = 5
 #: seconds a wheel parameter call may take before it is cancelled and retried
 SERVICE_TIMEOUT = 2.0
 OPERATIONAL = ('friction_modifier', 'crabbing_speed')
+#: seconds between re-assertions of a measure in force (a restarted wheel forgets it)
+REASSERT_PERIOD = 1.0
 
 
 class Bandpass:
@@ -106,6 +108,7 @@ class ControllerNode(Node):
         self._release_wanted: str | None = None  # why a release is due (retried until done)
         self._pending = None                     # the one outstanding wheel parameter call
         self._pending_since = 0.0
+        self._asserted = 0.0                     # last re-assertion of the measure in force
         self._forcing = False                    # active/dither force being sent
         self._squeal_frequency = 0.0
         self._filter: Bandpass | None = None
@@ -160,6 +163,8 @@ class ControllerNode(Node):
         if self.acting and self._release_wanted:
             self._release(self._release_wanted)
             return
+        if self.acting and time.monotonic() - self._asserted >= REASSERT_PERIOD:
+            self._reassert()
         if self.cfg['strategy'] not in OPERATIONAL:
             return
         held = time.monotonic() - self._since
@@ -189,8 +194,17 @@ class ControllerNode(Node):
         self._disengaged(f"crabbing speed restored to {self.cfg['nominal_crabbing_speed']:g} "
                          f'm/s ({why})')
 
+    def _reassert(self) -> None:
+        """Keep the measure in force on a wheel that restarted (or was changed by hand)."""
+        self._asserted = time.monotonic()
+        if self._acted == 'crabbing_speed':
+            self._speed_pub.publish(Float64(data=float(self.cfg['reduced_crabbing_speed'])))
+        elif self._acted == 'friction_modifier':
+            self._call('check', self._params.get_parameters, ['friction.gamma'])
+
     def _engaged(self, strategy: str, what: str) -> None:
         self.acting, self._acted = True, strategy
+        self._asserted = time.monotonic()
         self._publish_status(what)
 
     def _disengaged(self, what: str) -> None:
@@ -227,11 +241,20 @@ class ControllerNode(Node):
                 self._original_gamma = float(result.values[0].double_value)
                 self._set_gamma(self.cfg['lubricated_gamma'], 'apply')
             return
+        if kind == 'check':
+            if result.values and self.acting and \
+                    result.values[0].double_value != self.cfg['lubricated_gamma']:
+                self._publish_status(f'wheel has gamma {result.values[0].double_value:g} N s/m '
+                                     '(restarted?): friction modifier applied again')
+                self._set_gamma(self.cfg['lubricated_gamma'], 'reapply')
+            return
         if result.results and not result.results[0].successful:
             self._publish_status(f'wheel refused: {result.results[0].reason}')
         elif kind == 'apply':
             self._engaged('friction_modifier', 'friction modifier applied: gamma -> '
                           f"{self.cfg['lubricated_gamma']:g} N s/m")
+        elif kind == 'reapply':
+            self._asserted = time.monotonic()
         else:
             gamma, self._original_gamma = self._original_gamma, None
             self._disengaged(f'friction modifier worn off: gamma -> {gamma:g} N s/m '
