@@ -77,13 +77,15 @@ def test_raising_the_squealing_modes_loss_factor_removes_the_squeal():
     assert np.max(np.abs(tail)) < 0.01 * V
 
 
-def test_physical_normalisation_needs_scaled_friction_for_same_behaviour():
-    """Only gamma g matters (NOTES.md): point mobility with gamma * a^2 gives the same run."""
+@pytest.mark.parametrize('contact', [0.0, 0.03], ids=['rim', 'inside'])
+def test_physical_normalisation_needs_scaled_friction_for_same_behaviour(contact):
+    """Only gamma g matters (NOTES.md): point mobility with gamma * a^2 gives the same run,
+    wherever the contact is ('paper' is the constant factor a^2)."""
     a2 = 0.038 ** 2
-    paper = case_model('fig8b.yaml')
+    paper = case_model('fig8b.yaml', contact__radius=contact)
     point = case_model('fig8b.yaml', modes__normalisation='point_mobility',
                        friction__gamma=15000 * a2, friction__stick_slope=-1e5 * a2,
-                       friction__f0=1.06929 * a2)
+                       friction__f0=1.06929 * a2, contact__radius=contact)
     v1 = simulate(paper, 0.05).velocity
     v2 = simulate(point, 0.05).velocity
     assert np.allclose(v1, v2, rtol=1e-6, atol=1e-9 * V)
