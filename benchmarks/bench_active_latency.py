@@ -16,7 +16,6 @@ Run: .venv/bin/python benchmarks/bench_active_latency.py   (about 2 minutes)
 """
 import os
 import sys
-import time
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', '83')
@@ -25,15 +24,11 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
 from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
-from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from squeal_ros.analysis import analyze_frame  # noqa: E402
 from squeal_ros.model import build_model  # noqa: E402
-from squeal_ros.nodes.blocks import read_block  # noqa: E402
-from squeal_ros.nodes.controller import ControllerNode  # noqa: E402
-from squeal_ros.nodes.wheel import WheelNode  # noqa: E402
+from squeal_ros.nodes.loop import run_closed_loop  # noqa: E402
 from squeal_ros.stability import max_growth_rate  # noqa: E402
 
 F_SQUEAL, GAIN, Q, DT = 6460.0, 20000.0, 2.0, 6e-6
@@ -56,32 +51,10 @@ def ros_run(ctx, block_s, lockstep, control, seconds):
     over = [Parameter('block_duration', value=block_s), Parameter('lockstep', value=lockstep),
             Parameter('lockstep_timeout', value=5.0),
             Parameter('real_time_factor', value=0.0 if lockstep else 1.0)]
-    wheel = WheelNode(context=ctx, autostart=False, parameter_overrides=over)
-    ctl = ControllerNode(context=ctx, parameter_overrides=[
-        Parameter('strategy', value='active'), Parameter('target_frequency', value=F_SQUEAL),
-        Parameter('gain', value=GAIN), Parameter('band_q', value=Q),
-        Parameter('enabled', value=control)])
-    sink = rclpy.create_node('latency_sink', context=ctx)
-    got = []
-    sink.create_subscription(Float64MultiArray, 'contact_velocity',
-                             lambda m: got.append(read_block(m)), 1000)
-    ex = SingleThreadedExecutor(context=ctx)
-    for n in (wheel, ctl, sink):
-        ex.add_node(n)
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 1.0:
-        ex.spin_once(timeout_sec=0.02)
-    wheel.start()
-    deadline = time.monotonic() + 120
-    while (not got or got[-1][0][-1] < seconds) and time.monotonic() < deadline:
-        ex.spin_once(timeout_sec=0.01)
-    wheel.stop()
-    counts = wheel.counts()
-    ex.shutdown()
-    for n in (wheel, ctl, sink):
-        n.destroy_node()
-    t = np.concatenate([g[0] for g in got])
-    v = np.concatenate([g[1] for g in got])
+    ctl = [Parameter('strategy', value='active'), Parameter('target_frequency', value=F_SQUEAL),
+           Parameter('gain', value=GAIN), Parameter('band_q', value=Q),
+           Parameter('enabled', value=control)]
+    t, v, counts = run_closed_loop(ctx, seconds, wheel=over, controller=ctl)
     tail = v[t > seconds - 0.1]
     return analyze_frame(tail, 1 / DT).tone_level_db, counts
 

@@ -7,11 +7,11 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from std_msgs.msg import Bool, Float64MultiArray
+from std_msgs.msg import Bool
 
-from squeal_ros.nodes.blocks import read_block
 from squeal_ros.nodes.controller import ControllerNode
 from squeal_ros.nodes.demo import run_demo
+from squeal_ros.nodes.loop import run_closed_loop
 from squeal_ros.nodes.wheel import WheelNode
 
 P = Parameter
@@ -44,37 +44,16 @@ def test_active_feedback_in_lockstep_suppresses_and_releases(ros_context):
     assert lv['after'] == pytest.approx(lv['before'], abs=3)
 
 
-def _lockstep_run(ctx, seconds, name):
-    wheel = WheelNode(context=ctx, autostart=False, parameter_overrides=[
+def _lockstep_run(ctx, seconds):
+    return run_closed_loop(ctx, seconds, wheel=[
         P('lockstep', value=True), P('real_time_factor', value=0.0),
-        P('block_duration', value=0.00015), P('lockstep_timeout', value=5.0)])
-    ctl = ControllerNode(context=ctx, parameter_overrides=[
-        P('strategy', value='active'), P('target_frequency', value=6460.0)])
-    sink = rclpy.create_node(f'sink_{name}', context=ctx)
-    got = []
-    sink.create_subscription(Float64MultiArray, 'contact_velocity',
-                             lambda m: got.append(read_block(m)), 500)
-    ex = SingleThreadedExecutor(context=ctx)
-    for n in (wheel, ctl, sink):
-        ex.add_node(n)
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 1.0:
-        ex.spin_once(timeout_sec=0.02)
-    wheel.start()
-    deadline = time.monotonic() + 60
-    while (not got or got[-1][0][-1] < seconds) and time.monotonic() < deadline:
-        ex.spin_once(timeout_sec=0.02)
-    wheel.stop()
-    counts = wheel.counts()
-    ex.shutdown()
-    for n in (wheel, ctl, sink):
-        n.destroy_node()
-    return np.concatenate([g[0] for g in got]), np.concatenate([g[1] for g in got]), counts
+        P('block_duration', value=0.00015), P('lockstep_timeout', value=5.0)], controller=[
+        P('strategy', value='active'), P('target_frequency', value=6460.0)], timeout=60)
 
 
 def test_lockstep_closed_loop_is_deterministic(ros_context):
-    t1, v1, c1 = _lockstep_run(ros_context, 0.1, 'a')
-    t2, v2, c2 = _lockstep_run(ros_context, 0.1, 'b')
+    t1, v1, c1 = _lockstep_run(ros_context, 0.1)
+    t2, v2, c2 = _lockstep_run(ros_context, 0.1)
     n = min(len(v1), len(v2))
     assert n >= int(0.1 / 6e-6)
     assert c1['lockstep_timeout'] == 0 and c2['lockstep_timeout'] == 0
