@@ -29,16 +29,25 @@ class BlockError(ValueError):
         super().__init__(f'{kind}: {detail}')
 
 
-def make_block(t: np.ndarray, x: np.ndarray) -> Float64MultiArray:
-    """Build a 2-D time/value block (fast path: ``array.array`` from bytes)."""
-    n = len(t)
+def make_rows(rows, label: str = 'sample') -> Float64MultiArray:
+    """Row-major 2-D array message: dim[0] ``channel`` (one per row), dim[1] ``label``.
+
+    Strides follow MultiArrayLayout (dim[0].stride = rows·N, dim[1].stride = N);
+    the data go in through ``array.array`` from bytes, the fast path of rclpy.
+    """
+    buf = np.ascontiguousarray(np.vstack([np.asarray(r, dtype=np.float64) for r in rows]))
+    k, n = buf.shape
     msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label='channel', size=2, stride=2 * n),
-                      MultiArrayDimension(label='sample', size=n, stride=n)]
+    msg.layout.dim = [MultiArrayDimension(label='channel', size=k, stride=k * n),
+                      MultiArrayDimension(label=label, size=n, stride=n)]
     msg.layout.data_offset = 0
-    buf = np.concatenate([np.asarray(t, dtype=np.float64), np.asarray(x, dtype=np.float64)])
     msg.data = array.array('d', buf.tobytes())
     return msg
+
+
+def make_block(t: np.ndarray, x: np.ndarray) -> Float64MultiArray:
+    """Build a 2-D time/value block of the contract."""
+    return make_rows((t, x))
 
 
 def read_block(msg: Float64MultiArray, *, require_time: bool = True

@@ -136,7 +136,6 @@ KEEP_LAST 10; ``/diagnostics`` the default QoS.
 """
 from __future__ import annotations
 
-import array
 import collections
 import contextlib
 import dataclasses
@@ -164,7 +163,7 @@ from ..analysis import (SquealDetector, analyze_frame, match_mode, spectrum_leve
                         welch_psd)
 from ..model import ModalSet, build_modal_set
 from ..params import SPEC_BY_NAME, ParameterError, Spec, defaults
-from .blocks import BlockError, read_block
+from .blocks import BlockError, make_rows, read_block
 from .entry import spin_node
 from .ros_params import declare_specs, watch_specs
 
@@ -471,18 +470,6 @@ class _NeverExecuted(CallbackGroup):
 
     def ending_execution(self, entity) -> None:
         pass
-
-
-def _array_2d(row0: np.ndarray, row1: np.ndarray, label: str) -> Float64MultiArray:
-    n = int(row0.size)
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label='channel', size=2, stride=2 * n),
-                      MultiArrayDimension(label=label, size=n, stride=n)]
-    msg.layout.data_offset = 0
-    buf = np.concatenate((np.asarray(row0, dtype=np.float64),
-                          np.asarray(row1, dtype=np.float64)))
-    msg.data = array.array('d', buf.tobytes())
-    return msg
 
 
 def _floor(levels: np.ndarray) -> np.ndarray:
@@ -1001,10 +988,10 @@ class SpectrumNode(Node):
             det.reset()
             squealing = det.update(t_end, frame.prominence_db, frame.level_db)
         tone = float(_floor(frame.tone_level_db))
-        self._pub_spec.publish(_array_2d(frame.f[sel], _floor(spectrum_level_db(frame.psd[sel])),
-                                         'bin'))
-        self._pub_bands.publish(_array_2d(frame.bands.mid_hz, _floor(frame.bands.level_db),
-                                          'band'))
+        self._pub_spec.publish(make_rows(
+            (frame.f[sel], _floor(spectrum_level_db(frame.psd[sel]))), 'bin'))
+        self._pub_bands.publish(make_rows(
+            (frame.bands.mid_hz, _floor(frame.bands.level_db)), 'band'))
         self._pub_freq.publish(Float64(data=float(freq)))
         self._pub_level.publish(Float64(data=tone))
         self._pub_squeal.publish(Bool(data=bool(squealing)))
@@ -1043,7 +1030,7 @@ class SpectrumNode(Node):
         sel = (f >= s.fmin) & (f <= fmax)
         with np.errstate(divide='ignore'):
             level = 10.0 * np.log10(psd[sel])       # dB re 1 N^2/Hz
-        self._pub_fspec.publish(_array_2d(f[sel], _floor(level), 'bin'))
+        self._pub_fspec.publish(make_rows((f[sel], _floor(level)), 'bin'))
         elapsed = time.perf_counter() - c0
         with self._lock:
             self._streams['friction_force'].analyses += 1

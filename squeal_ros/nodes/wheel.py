@@ -122,7 +122,6 @@ from rest.
 """
 from __future__ import annotations
 
-import array
 import dataclasses
 import math
 import sys
@@ -138,14 +137,14 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import node_params  # noqa: F401  (registers the wheel specs)
 from ..friction import law_from_params
 from ..iteration import Simulator
 from ..model import Model, build_model
 from ..params import SPEC_BY_NAME, ParameterError, Spec
-from .blocks import BlockError, make_block, read_block
+from .blocks import BlockError, make_block, make_rows, read_block
 from .entry import spin_node
 from .ros_params import conform, declare_specs
 
@@ -207,20 +206,6 @@ def _warm_up(model: Model) -> None:
             Simulator(trial).advance(4)
         except Exception:
             pass
-
-
-def _multi_block(t: np.ndarray, rows: np.ndarray) -> Float64MultiArray:
-    """Block with a time row and P value rows (``observer_velocity``)."""
-    n = len(t)
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label='channel', size=1 + rows.shape[0],
-                                          stride=(1 + rows.shape[0]) * n),
-                      MultiArrayDimension(label='sample', size=n, stride=n)]
-    msg.layout.data_offset = 0
-    buf = np.concatenate([np.asarray(t, dtype=np.float64),
-                          np.ascontiguousarray(rows, dtype=np.float64).ravel()])
-    msg.data = array.array('d', buf.tobytes())
-    return msg
 
 
 class WheelNode(Node):
@@ -692,7 +677,7 @@ class WheelNode(Node):
             self._pub_v.publish(make_block(blk.t, blk.velocity))
             self._pub_f.publish(make_block(blk.t, blk.friction_force))
             if self._pub_obs is not None and blk.observer_velocity.shape[0]:
-                self._pub_obs.publish(_multi_block(blk.t, blk.observer_velocity))
+                self._pub_obs.publish(make_rows((blk.t, *blk.observer_velocity)))
             if self._sim.model.feedback is not None:
                 self._pub_fb.publish(make_block(blk.t, blk.feedback_force))
         end = self._sim.sample
