@@ -1,4 +1,7 @@
-"""Small independent oracles used by the physics tests (deliberately not the package's)."""
+"""Small independent oracles used by the physics tests (deliberately not the package's),
+and a threaded executor spinner for the node tests."""
+import threading
+
 import numpy as np
 
 from squeal_ros.model import build_model
@@ -36,3 +39,26 @@ def band_amplitude(x: np.ndarray, dt: float, f0: float, rel_width: float = 0.03)
     f = np.fft.rfftfreq(n, dt)
     sel = np.abs(f - f0) <= rel_width * f0
     return float(spec[sel].max())
+
+
+class Spinner:
+    """Spin an executor on a thread; stop by flag and join before shutting it down.
+
+    (``Executor.shutdown`` from another thread while ``spin`` waits destroys the
+    executor's guard condition under the waiting thread.)
+    """
+
+    def __init__(self, executor):
+        self.executor = executor
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self):
+        while not self.stop.is_set():
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def close(self):
+        self.stop.set()
+        self.thread.join(timeout=10)
+        self.executor.shutdown()

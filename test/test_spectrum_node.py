@@ -37,6 +37,8 @@ from squeal_ros.nodes.spectrum import (BLOCK_QOS, INVALID_KINDS, SpectrumNode, W
 from squeal_ros.params import ParameterError
 from squeal_ros.paramfile import resolve
 
+from helpers import Spinner
+
 CONFIG = os.path.join(ROOT, 'config')
 DT = 6e-6
 B = 1667                           # samples per default block (10 ms)
@@ -59,25 +61,6 @@ def tone(n, dt, f0, rms, t0=0.0, noise=0.0, seed=0):
 
 def split(t, x, size=B):
     return [(t[i:i + size], x[i:i + size]) for i in range(0, len(t), size)]
-
-
-class Spinner:
-    """Spin an executor on a thread; stop by flag and join before shutting it down."""
-
-    def __init__(self, executor):
-        self.executor = executor
-        self.stop = threading.Event()
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _spin(self):
-        while not self.stop.is_set():
-            self.executor.spin_once(timeout_sec=0.02)
-
-    def close(self):
-        self.stop.set()
-        self.thread.join(timeout=10)
-        self.executor.shutdown()
 
 
 OUTPUTS = {'spectrum': Float64MultiArray, 'friction_spectrum': Float64MultiArray,

@@ -32,6 +32,8 @@ from squeal_ros.nodes.blocks import make_block, read_block
 from squeal_ros.nodes.wheel import BLOCK_QOS, KINDS, WheelNode
 from squeal_ros.paramfile import load_params_file
 
+from helpers import Spinner
+
 CONFIG = os.path.join(ROOT, 'config')
 DT = 6e-6
 
@@ -39,29 +41,6 @@ DT = 6e-6
 def overrides(**values):
     """rclpy Parameters from keyword arguments; '__' in a name stands for '.'."""
     return [Parameter(k.replace('__', '.'), value=v) for k, v in values.items()]
-
-
-class Spinner:
-    """Spin an executor on a thread; stop by flag and join before shutting it down.
-
-    (``Executor.shutdown`` from another thread while ``spin`` waits destroys the
-    executor's guard condition under the waiting thread.)
-    """
-
-    def __init__(self, executor):
-        self.executor = executor
-        self.stop = threading.Event()
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _spin(self):
-        while not self.stop.is_set():
-            self.executor.spin_once(timeout_sec=0.02)
-
-    def close(self):
-        self.stop.set()
-        self.thread.join(timeout=10)
-        self.executor.shutdown()
 
 
 class Probe:
