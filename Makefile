@@ -1,6 +1,7 @@
 # squeal_ros - two commands do all set-up on a fresh machine:
 #   make run    the closed-loop demo on the shipped default config (config/wheel.yaml)
-#   make test   the test suite
+#   make test   the test suite (test/unit, test/ros, test/system)
+#   make test-fast  the unit and ros tiers, on two workers
 #   make docs   the documentation site (docs/_build/html), offline, warnings as errors
 #   make lint   ruff (ruff.toml) over the code, tests, benchmarks and docs extensions
 # All create .venv with the pinned requirements first.
@@ -18,7 +19,7 @@ export RCUTILS_LOGGING_BUFFERED_STREAM := 1
 # cost the others blocks); the node entry points set the same (nodes/dds_profile.py).
 export FASTRTPS_DEFAULT_PROFILES_FILE ?= $(CURDIR)/squeal_ros/nodes/fastdds_loopback.xml
 
-.PHONY: run test lint docs figures bench simulate layout clean architecture
+.PHONY: run test test-fast lint docs figures bench simulate layout clean architecture
 
 $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -34,6 +35,10 @@ simulate: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q test
+
+# the unit and ros tiers (no process of their own) on two workers; test/system is the rest
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -n 2 test/unit test/ros
 
 # ruff with ruff.toml (pycodestyle, pyflakes, bugbear, pyupgrade, mccabe); silent when clean.
 LINT_PATHS := squeal_ros test benchmarks setup.py launch docs/conf.py docs/_ext

@@ -22,14 +22,22 @@ if ROOT not in sys.path:
 
 import pytest  # noqa: E402
 
+
 def _domain_range() -> range:
     """Domain ids for this suite: SQUEAL_TEST_DOMAINS=lo-hi (so that suites run side by
-    side on one machine never share a domain), else 1..100."""
+    side on one machine never share a domain), else 1..100; under pytest-xdist, worker k
+    of n takes every n-th id of it, so that two workers never share one either."""
     text = os.environ.get('SQUEAL_TEST_DOMAINS', '')
     if text:
         lo, _, hi = text.partition('-')
-        return range(int(lo), int(hi or lo) + 1)
-    return range(1, 101)
+        ids = range(int(lo), int(hi or lo) + 1)
+    else:
+        ids = range(1, 101)
+    worker = os.environ.get('PYTEST_XDIST_WORKER', '')
+    if worker.startswith('gw'):
+        count = int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1'))
+        ids = ids[int(worker[2:]) % count::count]
+    return ids
 
 
 _RANGE = _domain_range()
@@ -37,6 +45,14 @@ _RANGE = _domain_range()
 _DOMAINS = itertools.cycle(_RANGE)
 for _ in range(os.getpid() % len(_RANGE)):
     next(_DOMAINS)
+
+
+def pytest_collection_modifyitems(items):
+    """The system tier (processes: the CLI end to end, colcon, Ctrl-C, DDS kill) is slow."""
+    system = os.path.join(ROOT, 'test', 'system') + os.sep
+    for item in items:
+        if str(item.path).startswith(system):
+            item.add_marker(pytest.mark.slow)
 
 
 def next_domain_id() -> int:
@@ -58,3 +74,26 @@ def ros_context():
     # and a garbage collection during the later test would silence its /rosout
     gc.collect()
     rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture
+def held_rig(ros_context):
+    """A wheel without control watchdog spun on a thread, and a node to publish from."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+
+    from squeal_ros.nodes.wheel import WheelNode
+
+    from helpers import Spinner
+    # no watchdog: the held force must stay at the burst's last value
+    wheel = WheelNode(context=ros_context,
+                      parameter_overrides=[Parameter('control_watchdog', value=0.0)])
+    pub_node = Node('held_publisher', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(wheel)
+    sp = Spinner(ex)
+    yield wheel, pub_node
+    sp.close()
+    wheel.destroy_node()
+    pub_node.destroy_node()

@@ -1,9 +1,11 @@
 """Small independent oracles used by the physics tests (deliberately not the package's),
 and a threaded executor spinner for the node tests."""
 import threading
+import time
 
 import numpy as np
 
+from squeal_ros.cli import main as squeal_main
 from squeal_ros.model.system import build_model
 from squeal_ros.params.paramfile import resolve
 
@@ -72,3 +74,52 @@ def decay_ratio(params, duration: float = 0.5) -> float:
     v = Simulator(model).advance(int(round(duration / model.time_step))).velocity
     n = int(round(0.05 / model.time_step))
     return float(np.sqrt(np.mean(v[-n:] ** 2)) / np.sqrt(np.mean(v[2 * n:3 * n] ** 2)))
+
+
+def run_cli(capsys, *args):
+    """``squeal <args>`` in this process: (exit status, stdout, stderr)."""
+    code = squeal_main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def wait(predicate, timeout: float, what: str):
+    """Poll ``predicate`` every 20 ms until true; fail naming ``what`` after ``timeout`` s."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return
+        time.sleep(0.02)
+    raise AssertionError(f'timed out waiting for {what}')
+
+
+def one_line(err: str) -> str:
+    """The one non-blank line of ``err`` (failing if there are more, or a traceback)."""
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1, err
+    assert 'Traceback' not in err
+    return lines[0]
+
+
+def write(tmp_path, name: str, text: str) -> str:
+    """Write ``text`` to ``tmp_path/name``; its path."""
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+# held scalar inputs of the wheel: a value for burst index k, and how the wheel holds it
+HELD = {
+    'crabbing_speed': (lambda k: 40e-6 + k * 1e-9, lambda w: w.crabbing_speed),
+    'control_force': (lambda k: k * 1e-3, lambda w: w.held_control_force),
+    'rolling_speed': (lambda k: 0.05 + k * 1e-5, lambda w: w._values['friction.rolling_speed']),
+}
+
+
+def fitted_growth_rate(velocity, dt: float, t0: float, t1: float) -> float:
+    """Slope of log |peak| of the velocity between t0 and t1 (one peak per half period)."""
+    t = np.arange(len(velocity)) * dt
+    sel = (t >= t0) & (t <= t1)
+    x, tt = np.abs(velocity[sel]), t[sel]
+    peaks = (x[1:-1] > x[:-2]) & (x[1:-1] >= x[2:])
+    return np.polyfit(tt[1:-1][peaks], np.log(x[1:-1][peaks]), 1)[0]

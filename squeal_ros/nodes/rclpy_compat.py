@@ -1,7 +1,7 @@
 """Every use of rclpy's private API, in one place, against the pinned rclpy 7.1.6 (Jazzy).
 
 No other squeal_ros module touches a private rclpy name
-(``test/test_rclpy_compat.py`` greps for them); each function here says why no
+(``test/unit/test_rclpy_private_names.py`` greps for them); each function here says why no
 public API does the job and which rclpy release would let it go.
 
 * :func:`guard_lifecycle_transitions`: rclpy issue #1209 - a ``ChangeState``
