@@ -32,6 +32,14 @@ from squeal_ros.params import ParameterError
 from .hertz import HertzContact, wheel_rail_ellipse
 
 
+#: the parameter each ``polach`` coefficient is read from, by slot name (K is derived)
+POLACH_PARAMS = {'Q': 'friction.normal_load', 'U': 'friction.rolling_speed',
+                 'mu0': 'friction.polach_mu0', 'A': 'friction.polach_ratio_a',
+                 'B': 'friction.polach_decay_b', 'k_A': 'friction.polach_k_a',
+                 'k_S': 'friction.polach_k_s', 'c11': 'contact.kalker_c11',
+                 'c22': 'contact.kalker_c22', 's_x': 'friction.longitudinal_creepage'}
+
+
 def shear_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
     """G = E/(2 (1 + ν)) [Pa]."""
     return youngs_modulus / (2.0 * (1.0 + poisson_ratio))
@@ -50,11 +58,13 @@ def contact_from_params(values) -> HertzContact:
                               values['contact.youngs_modulus'], values['contact.poisson_ratio'])
 
 
-def polach_coefficients(values) -> tuple[float, ...]:
-    """The packed coefficients of the ``polach`` law
-    (:func:`~squeal_ros.model.friction.friction_force`).
+def polach_coefficients(values) -> dict[str, float]:
+    """The coefficients of the ``polach`` law by slot name
+    (:data:`~squeal_ros.model.friction.POLACH_P`, read by
+    :func:`~squeal_ros.model.friction.friction_force`).
 
-    (Q, U, μ0, A, B, k_A, k_S, K, c11, c22, s_x) from ``friction.*`` and ``contact.*``.
+    Q, U, μ0, A, B, k_A, k_S, K, c11, c22, s_x from ``friction.*`` and ``contact.*``
+    (K = G π a b/4 from the Hertz ellipse, :func:`stiffness_factor`).
 
     Raises
     ------
@@ -70,8 +80,6 @@ def polach_coefficients(values) -> tuple[float, ...]:
     contact = contact_from_params(values)
     K = stiffness_factor(contact, shear_modulus(values['contact.youngs_modulus'],
                                                 values['contact.poisson_ratio']))
-    return (values['friction.normal_load'], values['friction.rolling_speed'],
-            values['friction.polach_mu0'], values['friction.polach_ratio_a'],
-            values['friction.polach_decay_b'], values['friction.polach_k_a'],
-            values['friction.polach_k_s'], K, values['contact.kalker_c11'],
-            values['contact.kalker_c22'], values['friction.longitudinal_creepage'])
+    coeffs = {slot: values[param] for slot, param in POLACH_PARAMS.items()}
+    coeffs['K'] = K
+    return coeffs

@@ -33,7 +33,9 @@ Laws, chosen by name (``friction.law``):
     ε = G π a b c_jj s/(4 Q μ) with c_jj s = √((c11 s_x)² + (c22 s_y)²)  (Kalker's c_ij);
     F = (2 Q μ/π) [k_A ε/(1 + (k_A ε)²) + arctan(k_S ε)],  F_y = F s_y/s.
 
-:func:`friction_force` holds every formula.  It is plain Python on purpose: the
+:func:`friction_force` holds every formula; it reads each law's packed coefficients
+through the law's slot table (:data:`COEFF_SLOTS`, :mod:`squeal_ros.model.slots`),
+and :meth:`FrictionLaw.named` packs them through the same table.  It is plain Python on purpose: the
 reference iteration calls it as is and the fast kernel compiles the same function
 with numba, so both use one source of truth.
 """
@@ -48,60 +50,100 @@ import numpy as np
 from squeal_ros.params import ParameterError
 
 from .creep import polach_coefficients
+from .slots import pack, slots
 
 LINEAR, STICK_SLIP, COULOMB, BOWED_STRING, CREEP_CURVE, POLACH = 0, 1, 2, 3, 4, 5
 LAW_IDS = {'linear': LINEAR, 'stick_slip': STICK_SLIP, 'coulomb': COULOMB,
            'bowed_string': BOWED_STRING, 'creep_curve': CREEP_CURVE, 'polach': POLACH}
-#: number of packed coefficients per law (see :func:`friction_force`)
-N_COEFFS = 11
+
+# The named slots of each law's packed coefficients (:mod:`squeal_ros.model.slots`):
+# F0 [N], γ [N s/m] (eq 5.1)
+LINEAR_P = slots('LinearCoeffs', ('f0', 'gamma'))
+# F0, γ, Γ [N s/m], ΔV [m/s] (eq 5.2); ΔV < 0: from continuity at the current V
+STICK_SLIP_P = slots('StickSlipCoeffs', ('f0', 'gamma', 'stick_slope', 'delta_v'))
+# F0 [N], v_reg [m/s]
+COULOMB_P = slots('CoulombCoeffs', ('f0', 'v_reg'))
+# N [N], μ_s, μ_d, v0 [m/s], Γ [N s/m]
+BOWED_STRING_P = slots('BowedStringCoeffs', ('normal_load', 'mu_s', 'mu_d', 'v0', 'stick_slope'))
+# N [N], U [m/s], μ_s, μ_k, ξ_sat, ξ_f
+CREEP_CURVE_P = slots('CreepCurveCoeffs', ('normal_load', 'U', 'mu_s', 'mu_k', 'xi_sat', 'xi_f'))
+# Q [N], U [m/s], μ0, A, B [s/m], k_A, k_S, K = G π a b/4 [N], c11, c22, s_x
+POLACH_P = slots('PolachCoeffs', ('Q', 'U', 'mu0', 'A', 'B', 'k_A', 'k_S', 'K', 'c11', 'c22',
+                                  's_x'))
+#: the slot table of each law, by name
+COEFF_SLOTS = {'linear': LINEAR_P, 'stick_slip': STICK_SLIP_P, 'coulomb': COULOMB_P,
+               'bowed_string': BOWED_STRING_P, 'creep_curve': CREEP_CURVE_P,
+               'polach': POLACH_P}
+#: length of the packed coefficient array (the longest law's)
+N_COEFFS = max(len(t) for t in COEFF_SLOTS.values())
+#: the parameter each coefficient is read from (``polach``: :func:`polach_coefficients`;
+#: stick_slip's ΔV: ``friction.delta_v``, its 0 meaning continuity)
+COEFF_PARAMS = {
+    'linear': {'f0': 'friction.f0', 'gamma': 'friction.gamma'},
+    'stick_slip': {'f0': 'friction.f0', 'gamma': 'friction.gamma',
+                   'stick_slope': 'friction.stick_slope', 'delta_v': 'friction.delta_v'},
+    'coulomb': {'f0': 'friction.f0', 'v_reg': 'friction.regularisation_speed'},
+    'bowed_string': {'normal_load': 'friction.normal_load', 'mu_s': 'friction.mu_static',
+                     'mu_d': 'friction.mu_dynamic', 'v0': 'friction.reference_speed',
+                     'stick_slope': 'friction.stick_slope'},
+    'creep_curve': {'normal_load': 'friction.normal_load', 'U': 'friction.rolling_speed',
+                    'mu_s': 'friction.mu_static', 'mu_k': 'friction.mu_dynamic',
+                    'xi_sat': 'friction.saturation_creepage',
+                    'xi_f': 'friction.falling_creepage'},
+}
+_L, _S, _C, _B, _K, _P = LINEAR_P, STICK_SLIP_P, COULOMB_P, BOWED_STRING_P, CREEP_CURVE_P, POLACH_P
 
 
 def friction_force(law: int, v: float, V: float, p) -> float:
     """F(v) [N] for law id ``law``, contact velocity v, crabbing speed V, coefficients p.
 
-    ``p`` is the packed coefficient array of :class:`FrictionLaw` (length 11):
+    ``p`` is the packed coefficient array of :class:`FrictionLaw` (length
+    :data:`N_COEFFS`), read through the law's slot table (:data:`COEFF_SLOTS`):
     linear (F0, γ); stick_slip (F0, γ, Γ, ΔV), ΔV < 0 meaning "from continuity at
     this V" so that the band stays continuous when V changes; coulomb (F0, v_reg);
     bowed_string (N, μ_s, μ_d, v0, Γ); creep_curve (N, U, μ_s, μ_k, ξ_sat, ξ_f);
     polach (Q, U, μ0, A, B, k_A, k_S, K = G π a b/4, c11, c22, s_x).
     """
-    if law == 0:
-        return p[0] + p[1] * v
-    if law == 1:
-        dV = p[3] if p[3] >= 0.0 else (p[0] + p[1] * V) / (p[1] - p[2])
+    if law == LINEAR:
+        return p[_L.f0] + p[_L.gamma] * v
+    if law == STICK_SLIP:
+        f0, gamma, stick = p[_S.f0], p[_S.gamma], p[_S.stick_slope]
+        dV = p[_S.delta_v] if p[_S.delta_v] >= 0.0 else (f0 + gamma * V) / (gamma - stick)
         if v < V - dV:
-            return p[0] + p[1] * v
+            return f0 + gamma * v
         if v > V + dV:
-            return -p[0] + p[1] * (v - 2.0 * V)
-        return p[2] * (v - V)
-    if law == 2:
-        return p[0] * math.tanh((V - v) / p[1])
-    if law == 3:
+            return -f0 + gamma * (v - 2.0 * V)
+        return stick * (v - V)
+    if law == COULOMB:
+        return p[_C.f0] * math.tanh((V - v) / p[_C.v_reg])
+    if law == BOWED_STRING:
         dv = v - V
-        slip = p[0] * (p[2] + (p[1] - p[2]) * p[3] / (p[3] + abs(dv)))
-        stick = p[4] * dv
+        mu_s, mu_d, v0 = p[_B.mu_s], p[_B.mu_d], p[_B.v0]
+        slip = p[_B.normal_load] * (mu_d + (mu_s - mu_d) * v0 / (v0 + abs(dv)))
+        stick = p[_B.stick_slope] * dv
         if abs(stick) < slip:
             return stick
         return slip if dv < 0.0 else -slip
-    if law == 5:
-        q = (V - v) / p[1]
-        s = math.sqrt(p[10] * p[10] + q * q)
+    if law == POLACH:
+        Q, sx, A = p[_P.Q], p[_P.s_x], p[_P.A]
+        q = (V - v) / p[_P.U]
+        s = math.sqrt(sx * sx + q * q)
         if s == 0.0:
             return 0.0
-        mu = p[2] * ((1.0 - p[3]) * math.exp(-p[4] * p[1] * s) + p[3])
-        eps = p[7] * math.sqrt((p[8] * p[10]) ** 2 + (p[9] * q) ** 2) / (p[0] * mu)
-        ka = p[5] * eps
-        phi = ka / (1.0 + ka * ka) + math.atan(p[6] * eps)
-        return 2.0 * p[0] * mu * phi / math.pi * (q / s)
-    xi = (V - v) / p[1]
+        mu = p[_P.mu0] * ((1.0 - A) * math.exp(-p[_P.B] * p[_P.U] * s) + A)
+        eps = p[_P.K] * math.sqrt((p[_P.c11] * sx) ** 2 + (p[_P.c22] * q) ** 2) / (Q * mu)
+        ka = p[_P.k_A] * eps
+        phi = ka / (1.0 + ka * ka) + math.atan(p[_P.k_S] * eps)
+        return 2.0 * Q * mu * phi / math.pi * (q / s)
+    mu_s, mu_k, xs = p[_K.mu_s], p[_K.mu_k], p[_K.xi_sat]
+    xi = (V - v) / p[_K.U]
     axi = abs(xi)
-    x = axi / p[4]
+    x = axi / xs
     if x < 1.0:
-        mu = p[2] * x * (2.0 - x)
+        mu = mu_s * x * (2.0 - x)
     else:
-        mu = p[3] + (p[2] - p[3]) * math.exp(-(axi - p[4]) / p[5])
-    return p[0] * mu if xi >= 0.0 else -p[0] * mu
-
+        mu = mu_k + (mu_s - mu_k) * math.exp(-(axi - xs) / p[_K.xi_f])
+    return p[_K.normal_load] * mu if xi >= 0.0 else -p[_K.normal_load] * mu
 
 
 def friction_slope(law: int, v: float, V: float, p) -> float:
@@ -111,49 +153,54 @@ def friction_slope(law: int, v: float, V: float, p) -> float:
     uses there.  Used by the Newton step of the implicit schemes
     (:mod:`squeal_ros.model.implicit`); plain Python like :func:`friction_force`.
     """
-    if law == 0:
-        return p[1]
-    if law == 1:
-        dV = p[3] if p[3] >= 0.0 else (p[0] + p[1] * V) / (p[1] - p[2])
+    if law == LINEAR:
+        return p[_L.gamma]
+    if law == STICK_SLIP:
+        f0, gamma, stick = p[_S.f0], p[_S.gamma], p[_S.stick_slope]
+        dV = p[_S.delta_v] if p[_S.delta_v] >= 0.0 else (f0 + gamma * V) / (gamma - stick)
         if v < V - dV or v > V + dV:
-            return p[1]
-        return p[2]
-    if law == 2:
-        th = math.tanh((V - v) / p[1])
-        return -p[0] / p[1] * (1.0 - th * th)
-    if law == 3:
+            return gamma
+        return stick
+    if law == COULOMB:
+        th = math.tanh((V - v) / p[_C.v_reg])
+        return -p[_C.f0] / p[_C.v_reg] * (1.0 - th * th)
+    if law == BOWED_STRING:
         dv = v - V
-        slip = p[0] * (p[2] + (p[1] - p[2]) * p[3] / (p[3] + abs(dv)))
-        if abs(p[4] * dv) < slip:
-            return p[4]
-        q = p[3] + abs(dv)
-        return p[0] * (p[1] - p[2]) * p[3] / (q * q)
-    if law == 5:
-        U = p[1]
+        N, mu_s, mu_d, v0 = p[_B.normal_load], p[_B.mu_s], p[_B.mu_d], p[_B.v0]
+        slip = N * (mu_d + (mu_s - mu_d) * v0 / (v0 + abs(dv)))
+        if abs(p[_B.stick_slope] * dv) < slip:
+            return p[_B.stick_slope]
+        q = v0 + abs(dv)
+        return N * (mu_s - mu_d) * v0 / (q * q)
+    if law == POLACH:
+        Q, U, mu0, A, B = p[_P.Q], p[_P.U], p[_P.mu0], p[_P.A], p[_P.B]
+        kA, kS, K, c11, c22, sx = p[_P.k_A], p[_P.k_S], p[_P.K], p[_P.c11], p[_P.c22], p[_P.s_x]
         q = (V - v) / U
-        s = math.sqrt(p[10] * p[10] + q * q)
+        s = math.sqrt(sx * sx + q * q)
         if s == 0.0:       # s_x = 0 at zero creepage: the linear (Kalker) slope
-            return -2.0 / math.pi * (p[5] + p[6]) * p[7] * p[9] / U
-        e_b = math.exp(-p[4] * U * s)
-        mu = p[2] * ((1.0 - p[3]) * e_b + p[3])
-        dmu = -p[2] * (1.0 - p[3]) * p[4] * e_b * U * q / s          # dμ/ds_y
-        h = math.sqrt((p[8] * p[10]) ** 2 + (p[9] * q) ** 2)
-        eps = p[7] * h / (p[0] * mu)
-        deps = p[7] / p[0] * (p[9] * p[9] * q / h / mu - h * dmu / (mu * mu))
-        ka = p[5] * eps
-        ks = p[6] * eps
+            return -2.0 / math.pi * (kA + kS) * K * c22 / U
+        e_b = math.exp(-B * U * s)
+        mu = mu0 * ((1.0 - A) * e_b + A)
+        dmu = -mu0 * (1.0 - A) * B * e_b * U * q / s          # dμ/ds_y
+        h = math.sqrt((c11 * sx) ** 2 + (c22 * q) ** 2)
+        eps = K * h / (Q * mu)
+        deps = K / Q * (c22 * c22 * q / h / mu - h * dmu / (mu * mu))
+        ka = kA * eps
+        ks = kS * eps
         phi = ka / (1.0 + ka * ka) + math.atan(ks)
-        dphi = p[5] * (1.0 - ka * ka) / (1.0 + ka * ka) ** 2 + p[6] / (1.0 + ks * ks)
+        dphi = kA * (1.0 - ka * ka) / (1.0 + ka * ka) ** 2 + kS / (1.0 + ks * ks)
         r = q / s
-        dr = p[10] * p[10] / (s * s * s)
-        dF = 2.0 * p[0] / math.pi * (dmu * phi * r + mu * dphi * deps * r + mu * phi * dr)
+        dr = sx * sx / (s * s * s)
+        dF = 2.0 * Q / math.pi * (dmu * phi * r + mu * dphi * deps * r + mu * phi * dr)
         return -dF / U
-    xi = (V - v) / p[1]
+    N, U, mu_s, mu_k = p[_K.normal_load], p[_K.U], p[_K.mu_s], p[_K.mu_k]
+    xs, xf = p[_K.xi_sat], p[_K.xi_f]
+    xi = (V - v) / U
     axi = abs(xi)
-    x = axi / p[4]
+    x = axi / xs
     if x < 1.0:
-        return -p[0] * p[2] * (2.0 - 2.0 * x) / (p[1] * p[4])
-    return p[0] * (p[2] - p[3]) / (p[1] * p[5]) * math.exp(-(axi - p[4]) / p[5])
+        return -N * mu_s * (2.0 - 2.0 * x) / (U * xs)
+    return N * (mu_s - mu_k) / (U * xf) * math.exp(-(axi - xs) / xf)
 
 
 def slope_range(law: int, p) -> tuple[float, float]:
@@ -162,20 +209,21 @@ def slope_range(law: int, p) -> tuple[float, float]:
     Bounds the implicit step of the hold schemes: v = v_pred + β F(v) has exactly
     one solution when 1 - β dF/dv > 0 everywhere.
     """
-    if law == 0:
-        return p[1], p[1]
-    if law == 1:
-        return min(p[1], p[2]), max(p[1], p[2])
-    if law == 2:
-        k = -p[0] / p[1]
+    if law == LINEAR:
+        return p[_L.gamma], p[_L.gamma]
+    if law == STICK_SLIP:
+        return min(p[_S.gamma], p[_S.stick_slope]), max(p[_S.gamma], p[_S.stick_slope])
+    if law == COULOMB:
+        k = -p[_C.f0] / p[_C.v_reg]
         return min(0.0, k), max(0.0, k)
-    if law == 3:
-        k = p[0] * (p[1] - p[2]) / p[3]
-        return min(0.0, k, p[4]), max(0.0, k, p[4])
-    if law == 5:
+    if law == BOWED_STRING:
+        k = p[_B.normal_load] * (p[_B.mu_s] - p[_B.mu_d]) / p[_B.v0]
+        return min(0.0, k, p[_B.stick_slope]), max(0.0, k, p[_B.stick_slope])
+    if law == POLACH:
         return _polach_slope_range(p)
-    k = p[0] * (p[2] - p[3]) / (p[1] * p[5])
-    rise = -2.0 * p[0] * p[2] / (p[1] * p[4])
+    N, U, mu_s = p[_K.normal_load], p[_K.U], p[_K.mu_s]
+    k = N * (mu_s - p[_K.mu_k]) / (U * p[_K.xi_f])
+    rise = -2.0 * N * mu_s / (U * p[_K.xi_sat])
     return min(0.0, k, rise), max(0.0, k, rise)
 
 
@@ -188,29 +236,48 @@ def _polach_slope_range(p) -> tuple[float, float]:
     the few per cent by which a smooth peak can fall between samples, enough for the
     uniqueness check 1 - β dF/dv > 0 of the hold schemes, where β dF/dv is far from 1.
     """
-    U = p[1]
+    U = p[_P.U]
     q = np.concatenate([[0.0], np.geomspace(1e-9, 10.0, 201)])
     q = np.concatenate([-q[::-1], q])
     slopes = [friction_slope(POLACH, -x * U, 0.0, p) for x in q]
     return min(0.0, min(slopes)), max(0.0, max(slopes))
 
+
 @dataclass(frozen=True)
 class FrictionLaw:
-    """A friction characteristic chosen by name, with its packed coefficients."""
+    """A friction characteristic chosen by name, with its packed coefficients.
+
+    ``coeffs`` are in the order of the law's slot table (:data:`COEFF_SLOTS`); build
+    a law from named coefficients with :meth:`named`.
+    """
 
     name: str
     coeffs: tuple[float, ...]
+
+    @classmethod
+    def named(cls, name: str, coeffs: dict[str, float]) -> FrictionLaw:
+        """The law ``name`` with one coefficient per slot name of :data:`COEFF_SLOTS`."""
+        table = COEFF_SLOTS[name]
+        return cls(name, tuple(float(x) for x in pack(table, coeffs)))
 
     @property
     def law_id(self) -> int:
         """Integer id used by the kernels."""
         return LAW_IDS[self.name]
 
+    @property
+    def slots(self) -> Any:
+        """The slot table of this law (:data:`COEFF_SLOTS`)."""
+        return COEFF_SLOTS[self.name]
+
+    def coefficient(self, slot: str) -> float:
+        """The coefficient in the slot named ``slot``."""
+        return self.coeffs[getattr(self.slots, slot)]
+
     def packed(self) -> np.ndarray:
-        """Coefficients as a float64 array of length N_COEFFS."""
-        out = np.zeros(N_COEFFS)
-        out[:len(self.coeffs)] = self.coeffs
-        return out
+        """Coefficients as a float64 array of length N_COEFFS, each at its named slot."""
+        return pack(self.slots, dict(zip(self.slots._fields, self.coeffs, strict=True)),
+                    N_COEFFS)
 
     def __call__(self, v, V: float) -> np.ndarray:
         """F(v) [N] for an array (or scalar) of contact velocities v [m/s]."""
@@ -232,8 +299,11 @@ class FrictionLaw:
         """Half-width ΔV of the stick band of ``stick_slip`` at crabbing speed V [m/s]."""
         if self.name != 'stick_slip':
             raise ValueError('delta_v is defined for the stick_slip law only')
-        f0, gamma, stick, dv = self.coeffs
-        return dv if dv >= 0 else continuous_delta_v(f0, gamma, stick, V)
+        dv = self.coefficient('delta_v')
+        if dv >= 0:
+            return dv
+        return continuous_delta_v(self.coefficient('f0'), self.coefficient('gamma'),
+                                  self.coefficient('stick_slope'), V)
 
 
 def continuous_delta_v(f0: float, gamma: float, stick_slope: float, V: float) -> float:
@@ -244,38 +314,27 @@ def continuous_delta_v(f0: float, gamma: float, stick_slope: float, V: float) ->
 def law_from_params(values: dict[str, Any]) -> FrictionLaw:
     """The friction law described by the ``friction.*`` parameters and ``crabbing_speed``.
 
-    For ``stick_slip`` with ``friction.delta_v`` = 0, ΔV follows from continuity at
+    Each coefficient comes from the parameter :data:`COEFF_PARAMS` names for its slot
+    (``polach``: :func:`~squeal_ros.model.creep.polach_coefficients`).  For
+    ``stick_slip`` with ``friction.delta_v`` = 0, ΔV follows from continuity at
     whatever crabbing speed is current (it follows V when V changes).
     """
     name = values['friction.law']
-    f0, gamma = values['friction.f0'], values['friction.gamma']
-    stick = values['friction.stick_slope']
-    V = values['crabbing_speed']
-    if name == 'linear':
-        return FrictionLaw(name, (f0, gamma))
-    if name == 'stick_slip':
-        dv = values['friction.delta_v']
-        if dv == 0.0:
-            if gamma <= stick:
-                raise ParameterError('friction.gamma',
-                                     f'{gamma:g} N s/m must exceed friction.stick_slope for a '
-                                     f'continuous stick band; allowed: ({stick:g}, inf) N s/m')
-            if continuous_delta_v(f0, gamma, stick, V) < 0:
-                raise ParameterError('friction.f0', f'F0 + gamma V must be >= 0 for the continuous '
-                                     f'stick/slip law; allowed: [{-gamma * V:g}, inf) N')
-            dv = -1.0
-        return FrictionLaw(name, (f0, gamma, stick, dv))
-    if name == 'coulomb':
-        return FrictionLaw(name, (f0, values['friction.regularisation_speed']))
-    if name == 'bowed_string':
-        return FrictionLaw(name, (values['friction.normal_load'], values['friction.mu_static'],
-                                  values['friction.mu_dynamic'],
-                                  values['friction.reference_speed'], stick))
-    if name == 'creep_curve':
-        return FrictionLaw(name, (values['friction.normal_load'], values['friction.rolling_speed'],
-                                  values['friction.mu_static'], values['friction.mu_dynamic'],
-                                  values['friction.saturation_creepage'],
-                                  values['friction.falling_creepage']))
     if name == 'polach':
-        return FrictionLaw(name, polach_coefficients(values))
-    raise ParameterError('friction.law', f'unknown law {name!r}; allowed: ' + ', '.join(LAW_IDS))
+        return FrictionLaw.named(name, polach_coefficients(values))
+    if name not in COEFF_PARAMS:
+        raise ParameterError('friction.law',
+                             f'unknown law {name!r}; allowed: ' + ', '.join(LAW_IDS))
+    coeffs = {slot: values[param] for slot, param in COEFF_PARAMS[name].items()}
+    if name == 'stick_slip' and coeffs['delta_v'] == 0.0:
+        f0, gamma, stick = coeffs['f0'], coeffs['gamma'], coeffs['stick_slope']
+        if gamma <= stick:
+            raise ParameterError('friction.gamma',
+                                 f'{gamma:g} N s/m must exceed friction.stick_slope for a '
+                                 f'continuous stick band; allowed: ({stick:g}, inf) N s/m')
+        V = values['crabbing_speed']
+        if continuous_delta_v(f0, gamma, stick, V) < 0:
+            raise ParameterError('friction.f0', f'F0 + gamma V must be >= 0 for the continuous '
+                                 f'stick/slip law; allowed: [{-gamma * V:g}, inf) N')
+        coeffs['delta_v'] = -1.0
+    return FrictionLaw.named(name, coeffs)

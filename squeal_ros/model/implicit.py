@@ -30,7 +30,9 @@ own file, so touch it after editing this one).
 """
 from __future__ import annotations
 
-from .friction import friction_force, friction_slope
+from .friction import LINEAR, STICK_SLIP, friction_force, friction_slope
+from .friction import LINEAR_P as _L
+from .friction import STICK_SLIP_P as _S
 
 
 def _branch_pick(best: float, dist: float, v: float, guess: float) -> tuple[float, float]:
@@ -49,7 +51,7 @@ def solve_step(law: int, v_pred: float, beta: float, V: float, p, guess: float,
     produce.  ``r_slip`` = 1/(1 - β γ) and ``r_stick`` = 1/(1 - β Γ) are the
     precomputed branch factors of ``linear`` and ``stick_slip`` (:func:`branch_factors`).
     """
-    if law == 0 or (law == 1 and p[3] < 0.0):
+    if law == LINEAR or (law == STICK_SLIP and p[_S.delta_v] < 0.0):
         return solve_piecewise(law, v_pred, beta, V, p, r_slip, r_stick)
     return solve_general(law, v_pred, beta, V, p, guess, r_slip, r_stick)
 
@@ -58,12 +60,12 @@ def solve_piecewise(law: int, v_pred: float, beta: float, V: float, p, r_slip: f
                     r_stick: float) -> tuple[float, float]:
     """:func:`solve_step` for ``linear`` and the continuous ``stick_slip`` (no calls: the
     fast kernel inlines it)."""
-    if law == 0:
-        v = (v_pred + beta * p[0]) * r_slip
-        return v, p[0] + p[1] * v
+    if law == LINEAR:
+        v = (v_pred + beta * p[_L.f0]) * r_slip
+        return v, p[_L.f0] + p[_L.gamma] * v
     # h is continuous and increasing, so the root is on the stick branch unless the
     # stick line's own root leaves the band
-    f0, gamma, stick = p[0], p[1], p[2]
+    f0, gamma, stick = p[_S.f0], p[_S.gamma], p[_S.stick_slope]
     dV = (f0 + gamma * V) / (gamma - stick)
     v = (v_pred - beta * stick * V) * r_stick
     if v < V - dV:
@@ -78,10 +80,10 @@ def solve_piecewise(law: int, v_pred: float, beta: float, V: float, p, r_slip: f
 def solve_general(law: int, v_pred: float, beta: float, V: float, p, guess: float,
                   r_slip: float, r_stick: float) -> tuple[float, float]:
     """:func:`solve_step` for eq 5.2 as printed and the smooth laws (same arguments)."""
-    if law == 1:
-        f0, gamma, stick = p[0], p[1], p[2]
+    if law == STICK_SLIP:
+        f0, gamma, stick = p[_S.f0], p[_S.gamma], p[_S.stick_slope]
         # eq 5.2 as printed (explicit ΔV): jumps at the band edges
-        lo_edge, hi_edge = V - p[3], V + p[3]
+        lo_edge, hi_edge = V - p[_S.delta_v], V + p[_S.delta_v]
         best, dist = 0.0, -1.0
         v = (v_pred + beta * f0) * r_slip                                   # lower slip
         if v < lo_edge:
@@ -134,8 +136,8 @@ def solve_general(law: int, v_pred: float, beta: float, V: float, p, guess: floa
 
 def branch_factors(law: int, p, beta: float) -> tuple[float, float]:
     """(1/(1 - β γ), 1/(1 - β Γ)) for ``linear`` and ``stick_slip``; (0, 0) otherwise."""
-    if law == 0:
-        return 1.0 / (1.0 - beta * p[1]), 0.0
-    if law == 1:
-        return 1.0 / (1.0 - beta * p[1]), 1.0 / (1.0 - beta * p[2])
+    if law == LINEAR:
+        return 1.0 / (1.0 - beta * p[_L.gamma]), 0.0
+    if law == STICK_SLIP:
+        return 1.0 / (1.0 - beta * p[_S.gamma]), 1.0 / (1.0 - beta * p[_S.stick_slope])
     return 0.0, 0.0

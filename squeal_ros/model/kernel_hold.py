@@ -46,7 +46,7 @@ import numba
 import numpy as np
 
 from . import implicit
-from .friction import friction_force, friction_slope
+from .friction import LINEAR, STICK_SLIP, STICK_SLIP_P, friction_force, friction_slope
 from .implicit import solve_step
 from .kernel import (Feedback, Friction, Outputs, State, _feedback_force, _feedback_jit,
                      _friction_jit)
@@ -243,7 +243,7 @@ def _advance_hold_jit(J_, c_, b_, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C
                                  b.gamma_0_first, b.gamma_w)
     law, p = fr.law, fr.p
     v_out, F_out, w_out, G_out, vobs_out = out.v, out.F, out.w, out.end, out.v_obs
-    simple = law == 0 or (law == 1 and p[3] < 0.0)
+    simple = law == LINEAR or (law == STICK_SLIP and p[STICK_SLIP_P.delta_v] < 0.0)
     on = fb.on
     s, fprev, have, phin, Vn, known, pp = h.v, h.phi_prev, h.steady, h.phi_next, h.V_next, \
         h.known, h.cav
