@@ -9,6 +9,7 @@ at the contact) may be given per chunk (scalar) or per sample (array).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,6 +19,41 @@ from .implicit import branch_factors
 from .kernel_hold import HOLD_KERNELS, History, HoldModal, HoldScalars
 from .schemes import hold_weights
 from .types import Model
+
+
+class HoldCall(NamedTuple):
+    """One kernel call of a hold scheme within a block.
+
+    ``first``, ``stop``: the block-relative samples it did; ``first_linear``: its first
+    step used the linear-hold weights (from rest, after a reset or a model switch);
+    ``phi_prev``: φ_{first-1}, the friction force of the sample before it;
+    ``quadratic``: the call weighed F_{k-1} (``quadratic_hold``).
+    """
+
+    first: int
+    stop: int
+    first_linear: bool
+    phi_prev: float
+    quadratic: bool
+
+
+@dataclass(frozen=True)
+class HoldRecord:
+    """What a hold scheme's block needs beyond its samples to rebuild each step's forces.
+
+    Attributes
+    ----------
+    external_force : u_k [N], the held control force plus noise of each sample.
+    crabbing_speed : V_k [m/s] of each sample.
+    kernel_end_force : φ_{k+1} + u_k where the kernel gave it: where V_{k+1} != V_k and
+        at the last step of each kernel call (other entries undefined).
+    calls : the :class:`HoldCall` of each kernel call, in order.
+    """
+
+    external_force: np.ndarray
+    crabbing_speed: np.ndarray
+    kernel_end_force: np.ndarray
+    calls: tuple[HoldCall, ...]
 
 
 @dataclass
@@ -36,16 +72,8 @@ class Block:
     stopped : True when the run ended early under the 'stop' policy.
     state : the modal state J after the last sample (:attr:`Simulator.J`); None for a
         block cut out of a longer one.
-    end_force, prev_force : hold schemes only: the force at the end of step k,
-        F(v_{k+1}; V_k) + u_k, and the F(v_{k-1}) + u_k that ``quadratic_hold`` weighs
-        (NaN on a step with the linear-hold weights) [N], so that with
-        ``friction_force`` and ``feedback_force`` the state update
-        J_{k+1} = a J_k + wm F_{k-1} + w0 F_k + w1 F_{k+1} + b_act w_k
-        (:mod:`squeal_ros.model.schemes`) can be replayed
-        (:mod:`squeal_ros.model.sound_replay`).  Materialised by :func:`join_blocks`;
-        a block of :meth:`Simulator.advance` has None and the ``hold_record`` they are
-        rebuilt from (:func:`hold_forces`).
-    hold_record : :class:`HoldRecord` of a hold scheme's block (None for ``paper``).
+    hold_record : :class:`HoldRecord` of a hold scheme's block (None for ``paper``); the
+        forces :attr:`end_force` and :attr:`prev_force` are derived from it.
     """
 
     t: np.ndarray
@@ -56,46 +84,36 @@ class Block:
     stopped: bool = False
     feedback_force: np.ndarray | None = None
     state: np.ndarray | None = None
-    end_force: np.ndarray | None = None
-    prev_force: np.ndarray | None = None
     hold_record: HoldRecord | None = None
 
+    @property
+    def end_force(self) -> np.ndarray | None:
+        """Hold schemes: the force at the end of step k, F(v_{k+1}; V_k) + u_k [N]
+        (:func:`hold_forces`); None for ``paper``."""
+        forces = hold_forces(self)
+        return None if forces is None else forces[0]
 
-@dataclass(frozen=True)
-class HoldRecord:
-    """What a hold scheme's block needs beyond its samples to rebuild each step's forces.
-
-    Attributes
-    ----------
-    scheme : 'linear_hold' or 'quadratic_hold'.
-    external_force : u_k [N], the held control force plus noise of each sample.
-    crabbing_speed : V_k [m/s] of each sample.
-    end_at_change : φ_{k+1} + u_k, written by the kernel only where V_{k+1} != V_k
-        (other entries undefined).
-    calls : per kernel call, (first, stop, first step linear, φ_{first-1}, φ_stop):
-        the block-relative samples it did, whether its first step used the linear-hold
-        weights (from rest, after a reset or a model switch), the friction force of the
-        sample before it and the end force of its last step (:attr:`History.phi_next`).
-    """
-
-    scheme: str
-    external_force: np.ndarray
-    crabbing_speed: np.ndarray
-    end_at_change: np.ndarray
-    calls: tuple[tuple[int, int, bool, float, float], ...]
+    @property
+    def prev_force(self) -> np.ndarray | None:
+        """Hold schemes: the F(v_{k-1}) + u_k that ``quadratic_hold`` weighs [N], NaN on a
+        step with the linear-hold weights (:func:`hold_forces`); None for ``paper``."""
+        forces = hold_forces(self)
+        return None if forces is None else forces[1]
 
 
 def hold_forces(block: Block) -> tuple[np.ndarray, np.ndarray] | None:
-    """(end_force, prev_force) of a hold scheme's block (see :class:`Block`); None for
-    ``paper``.
+    """(end_force, prev_force) of a hold scheme's block, rebuilt from its
+    :class:`HoldRecord`; None for ``paper``.
 
-    Within a kernel call the end force of step k is the next sample's friction force,
-    F_{k+1} - u_{k+1} + u_k (to rounding), unless V changed after it (then the kernel
-    wrote it); the last step's is the kernel's φ_stop.  F_{k-1} + u_k is
-    F_{k-1} - u_{k-1} + u_k (``quadratic_hold``), NaN on linear-hold steps.
+    With ``friction_force`` and ``feedback_force`` they give the state update
+    J_{k+1} = a J_k + wm F_{k-1} + w0 F_k + w1 F_{k+1} + b_act w_k
+    (:mod:`squeal_ros.model.schemes`) that the sound replay repeats
+    (:mod:`squeal_ros.model.sound_replay`).  Within a kernel call the end force of
+    step k is the next sample's friction force, F_{k+1} - u_{k+1} + u_k (to rounding),
+    unless V changed after it or it is the call's last step (then the kernel gave it).
+    F_{k-1} + u_k is F_{k-1} - u_{k-1} + u_k (``quadratic_hold``), NaN on linear-hold
+    steps.
     """
-    if block.end_force is not None and block.prev_force is not None:
-        return block.end_force, block.prev_force
     rec = block.hold_record
     if rec is None:
         return None
@@ -104,18 +122,33 @@ def hold_forces(block: Block) -> tuple[np.ndarray, np.ndarray] | None:
     phi = np.asarray(block.friction_force, dtype=float) - u
     G = np.empty(n)
     M = np.full(n, np.nan)
-    for a, b, first_linear, phi_prev, phi_stop in rec.calls:
+    for a, b, first_linear, phi_prev, quadratic in rec.calls:
         if b <= a:
             continue
         G[a:b - 1] = phi[a + 1:b] + u[a:b - 1]
         changed = a + np.flatnonzero(rec.crabbing_speed[a + 1:b] != rec.crabbing_speed[a:b - 1])
-        G[changed] = rec.end_at_change[changed]
-        G[b - 1] = phi_stop + u[b - 1]
-        if rec.scheme == 'quadratic_hold':
+        G[changed] = rec.kernel_end_force[changed]
+        G[b - 1] = rec.kernel_end_force[b - 1]
+        if quadratic:
             M[a + 1:b] = phi[a:b - 1] + u[a + 1:b]
             if not first_linear:
                 M[a] = phi_prev + u[a]
     return G, M
+
+
+def join_records(parts: list[Block]) -> HoldRecord | None:
+    """One :class:`HoldRecord` of consecutive blocks' records (their calls shifted to the
+    joined block's samples); None unless every block has one."""
+    records = [p.hold_record for p in parts]
+    if not records or any(r is None for r in records):
+        return None
+    calls, offset = [], 0
+    for p, r in zip(parts, records, strict=True):
+        calls.extend(c._replace(first=c.first + offset, stop=c.stop + offset) for c in r.calls)
+        offset += len(p.t)
+    return HoldRecord(*(np.concatenate([getattr(r, f) for r in records])
+                        for f in ('external_force', 'crabbing_speed', 'kernel_end_force')),
+                      tuple(calls))
 
 
 class Simulator:
@@ -203,20 +236,32 @@ class Simulator:
                            for part in (r.real, r.imag)),
                          self._modal.c_observers_re, self._modal.c_observers_im)
         law, packed = model.friction.law_id, model.friction.packed()
-        sums = HoldScalars(*(float(x) for x in (
-            *w.beta, np.sum(ss.c_contact * ss.b_actuator).real,
-            *branch_factors(law, packed, w.beta[2]), *branch_factors(law, packed, w.beta[4]),
-            1.0 if model.integration == 'quadratic_hold' else 0.0,
-            *(np.sum(ca * x).real for x in (w.w1, w.s1, w.w0, w.wm, w.s0, ss.b_actuator)))))
+        bm, b0, b1, s0, s1 = w.beta
+        r_slip, r_stick = branch_factors(law, packed, b1)
+        r_slip_first, r_stick_first = branch_factors(law, packed, s1)
+        g1, g1f, g0, gm, g0f, gw = (np.sum(ca * x).real
+                                    for x in (w.w1, w.s1, w.w0, w.wm, w.s0, ss.b_actuator))
+        sums = HoldScalars(**{k: float(x) for k, x in dict(
+            beta_m=bm, beta_0=b0, beta_1=b1, sigma_0=s0, sigma_1=s1,
+            beta_w=np.sum(ss.c_contact * ss.b_actuator).real, r_slip=r_slip, r_stick=r_stick,
+            r_slip_first=r_slip_first, r_stick_first=r_stick_first,
+            quadratic=1.0 if model.integration == 'quadratic_hold' else 0.0, gamma_1=g1,
+            gamma_1_first=g1f, gamma_0=g0, gamma_m=gm, gamma_0_first=g0f,
+            gamma_w=gw).items()})
         Jc = self._J.re + 1j * self._J.im
         self._history = History(float(np.sum(ss.c_contact * Jc).real), 0.0, 0.0, 0.0, 0.0, 0.0,
                                 float(np.sum(ca * Jc).real))
-        self._hold = (HOLD_KERNELS[self._kernel_name], coef, sums)
+        self._hold = HOLD_KERNELS[self._kernel_name](self._J, coef, sums, self._friction,
+                                                     self._fb)
+        self._quadratic = model.integration == 'quadratic_hold'
 
     @property
     def J(self) -> np.ndarray:
         """Modal state J_mn = e^{-iψ_mn t} I_mn(t) (a copy)."""
-        return self._J.re + 1j * self._J.im
+        J = np.empty(len(self._J.re), complex)
+        J.real = self._J.re
+        J.imag = self._J.im
+        return J
 
     def reset(self) -> None:
         """Put the disc (and the feedback loop) back at rest, keeping the sample counter."""
@@ -240,13 +285,12 @@ class Simulator:
         if n < 0:
             raise ValueError('n must be >= 0')
         V_in = self.model.crabbing_speed if crabbing_speed is None else crabbing_speed
-        V = np.ascontiguousarray(np.broadcast_to(np.asarray(V_in, dtype=float), (n,)))
-        u = np.broadcast_to(np.asarray(control_force, dtype=float), (n,))
+        V, own_V = _per_sample(V_in, n)
+        u, own_u = _per_sample(control_force, n)
         psd = self.model.params['excitation.noise_psd']
         if psd > 0:   # one draw per sample, so chunking does not change the sequence
             rms = np.sqrt(psd / (2 * self.model.time_step))
-            u = u + rms * self._noise_rng.standard_normal(n)
-        u = np.ascontiguousarray(u)
+            u, own_u = u + rms * self._noise_rng.standard_normal(n), True
         v = np.empty(n)
         F = np.empty(n)
         vobs = np.empty((self._modal.c_observers_re.shape[0], n))
@@ -264,14 +308,14 @@ class Simulator:
                 done = self._kernel(self._J, self._modal, self._friction, self._fb, V[start:],
                                     u[start:], out, self.model.velocity_limit)
             else:
-                kern, coef, sums = self._hold
                 first_linear = self._history.steady == 0.0
                 phi_prev = self._history.phi_prev
-                done, self._history = kern(self._J, coef, sums, self._friction, self._fb,
-                                           self._history, V[start:], u[start:], out,
-                                           self.model.velocity_limit)
-                calls.append((start, start + done, bool(first_linear), phi_prev,
-                              self._history.phi_next))
+                done, self._history = self._hold(self._history, V[start:], u[start:], out,
+                                                 self.model.velocity_limit)
+                if done:
+                    G[start + done - 1] = self._history.phi_next + u[start + done - 1]
+                calls.append(HoldCall(start, start + done, bool(first_linear), phi_prev,
+                                      self._quadratic))
             start += done
             if start >= n:
                 break
@@ -282,16 +326,27 @@ class Simulator:
                 stopped = True
                 break
         self.sample = k0 + start
-        t = (k0 + np.arange(start)) * self.model.time_step
+        t = np.arange(k0, k0 + start) * self.model.time_step
         record = None
         if self._hold is not None:
             # the record keeps u and V: copies when they are the caller's arrays
-            own = [x.copy() if np.may_share_memory(x, given) else x
-                   for x, given in ((u, control_force), (V, V_in))]
-            record = HoldRecord(self.model.integration, own[0][:start], own[1][:start],
-                                G[:start], tuple(calls))
+            record = HoldRecord(u[:start] if own_u else u[:start].copy(),
+                                V[:start] if own_V else V[:start].copy(), G[:start],
+                                tuple(calls))
         return Block(t, v[:start], F[:start], vobs[:, :start], divergences, stopped, w[:start],
                      self.J, hold_record=record)
+
+
+def _per_sample(x, n: int) -> tuple[np.ndarray, bool]:
+    """(x as a contiguous float array of length n, whether it is a new array): a scalar is
+    repeated, an array of length n is used as given when it is contiguous float64."""
+    if isinstance(x, (float, int)):
+        out = np.empty(n)
+        out.fill(x)
+        return out, True
+    arr = np.asarray(x, dtype=float)
+    out = np.ascontiguousarray(np.broadcast_to(arr, (n,)))
+    return out, not np.may_share_memory(out, x)
 
 
 def simulate(model: Model, duration: float, kernel: str = 'fast', chunk: int = 1 << 16,
@@ -314,14 +369,12 @@ def simulate(model: Model, duration: float, kernel: str = 'fast', chunk: int = 1
 
 
 def join_blocks(parts: list[Block]) -> Block:
-    """One Block of consecutive Blocks (samples, observers, divergences in order)."""
-    forces = [hold_forces(p) for p in parts]     # the hold schemes' (end, prev) forces
-    end = prev = None
-    if forces and all(f is not None for f in forces):
-        end, prev = (np.concatenate([f[i] for f in forces]) for i in (0, 1))
+    """One Block of consecutive Blocks (samples, observers, divergences in order; the hold
+    schemes' records joined, :func:`join_records`)."""
     return Block(np.concatenate([p.t for p in parts]),
                  np.concatenate([p.velocity for p in parts]),
                  np.concatenate([p.friction_force for p in parts]),
                  np.concatenate([p.observer_velocity for p in parts], axis=1),
                  [d for p in parts for d in p.divergences], parts[-1].stopped,
-                 np.concatenate([p.feedback_force for p in parts]), parts[-1].state, end, prev)
+                 np.concatenate([p.feedback_force for p in parts]), parts[-1].state,
+                 join_records(parts))

@@ -28,11 +28,14 @@ weights wm, w0, w1, s0, s1 per component, the observers' c); ``b``
 ``h`` (:class:`History`, what a step hands to the next); V, u (per sample); ``out``
 (:class:`~squeal_ros.model.kernel.Outputs`: v, F = φ_k + u_k, w, v_obs, and ``end``);
 v_limit.  Returns (samples done, the :class:`History` after them); stops before
-sample k when |v_k| exceeds ``v_limit`` or is not finite.
+sample k when |v_k| exceeds ``v_limit`` or is not finite.  A simulator binds J, c, b,
+fr and fb once per model (:data:`HOLD_KERNELS`, :func:`bind_hold_fast`) and passes the
+rest per call.
 
 ``out.end[k]`` (G) receives the step's end force φ_{k+1} + u_k only where V changes after
 the step (V[k+1] != V[k]); elsewhere φ_{k+1} is the next sample's φ
-(F_out[k+1] - u[k+1]) and, after the last step, ``History.phi_next``.  From these the modal
+(F_out[k+1] - u[k+1]) and, after the last step, ``History.phi_next`` (which the
+simulator adds to the record).  From these the modal
 sound replay rebuilds every step's forces
 (:func:`squeal_ros.model.iteration.hold_forces`) without a store per sample in
 the kernel (two stores per sample cost it 8-18 %).
@@ -48,6 +51,7 @@ import numpy as np
 from . import implicit
 from .friction import LINEAR, STICK_SLIP, STICK_SLIP_P, friction_force, friction_slope
 from .implicit import solve_step
+from .slots import pack, slots
 from .kernel import (Feedback, Friction, Outputs, State, _feedback_force, _feedback_jit,
                      _friction_jit)
 
@@ -217,30 +221,65 @@ def advance_hold_reference(J, c, b, fr, fb, h, V, u, out, v_limit):
     return done, History(s, fprev, have, phin, Vn, known, pp)
 
 
+#: the rows of the packed per-component coefficients of the fast kernel: the (M,)
+#: fields of :class:`HoldModal`, by their names there
+HOLD_ROWS = slots('HoldRows', HoldModal._fields[:-2])
+#: the slots of the packed contact sums of the fast kernel: :class:`HoldScalars`' fields
+HOLD_SUMS = slots('HoldSums', HoldScalars._fields)
+
+
+def bind_hold_fast(J, c, b, fr, fb):
+    """``advance(h, V, u, out, v_limit) -> (samples done, History)``: the compiled loop of
+    the hold schemes on the state ``J`` (in place) with the coefficients ``c``, ``b``,
+    ``fr``, ``fb`` fixed.
+
+    The coefficients are packed once: the (M,) fields of ``c`` as the rows of one array
+    (:data:`HOLD_ROWS`), the sums ``b`` as one array (:data:`HOLD_SUMS`), so that a call
+    hands numba few objects (each array costs ~0.1 µs to unbox, each scalar of a tuple
+    ~0.05 µs), and the named tuples cross as plain tuples (numba's dispatcher types those
+    in C, named ones in Python).
+    """
+    rows = np.stack([np.asarray(getattr(c, f), dtype=float) for f in HOLD_ROWS._fields])
+    fixed = (tuple(J), rows, c.c_observers_re, c.c_observers_im, pack(HOLD_SUMS, b._asdict()),
+             tuple(fr), tuple(fb))
+
+    def advance(h, V, u, out, v_limit):
+        done, hist = _advance_hold_jit(*fixed, tuple(h), V, u, tuple(out), v_limit)
+        return done, History(*hist)
+    return advance
+
+
+def bind_hold_reference(J, c, b, fr, fb):
+    """:func:`bind_hold_fast` for the plain-Python oracle :func:`advance_hold_reference`."""
+    def advance(h, V, u, out, v_limit):
+        return advance_hold_reference(J, c, b, fr, fb, h, V, u, out, v_limit)
+    return advance
+
+
 def advance_hold_fast(J, c, b, fr, fb, h, V, u, out, v_limit):
     """Compiled per-sample loop of the hold schemes; state in place; returns (samples done,
-    the history after them).  The named tuples cross into numba as plain tuples (as in
-    :func:`~squeal_ros.model.kernel.advance_fast`)."""
-    done, hist = _advance_hold_jit(tuple(J), tuple(c), tuple(b), tuple(fr), tuple(fb),
-                                   tuple(h), V, u, tuple(out), v_limit)
-    return done, History(*hist)
+    the history after them).  Same arguments as :func:`advance_hold_reference`; packs the
+    coefficients on every call (a simulator binds them once: :func:`bind_hold_fast`)."""
+    return bind_hold_fast(J, c, b, fr, fb)(h, V, u, out, v_limit)
 
 
 @numba.njit(cache=True)
-def _advance_hold_jit(J_, c_, b_, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C901 - one jitted time-step loop, kept in one piece
-    J, c, b, fr, fb = State(*J_), HoldModal(*c_), HoldScalars(*b_), Friction(*fr_), Feedback(*fb_)
-    h, out = History(*h_), Outputs(*out_)
+def _advance_hold_jit(J_, rows, cor, coi, b, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C901 - one jitted time-step loop, kept in one piece
+    J, fr, fb, h, out = State(*J_), Friction(*fr_), Feedback(*fb_), History(*h_), Outputs(*out_)
+    R, S = HOLD_ROWS, HOLD_SUMS
     Jr, Ji = J.re, J.im
-    cor, coi = c.c_observers_re, c.c_observers_im
     N, P = Jr.shape[0], cor.shape[0]
-    ar, ai, bar, bai = c.a_re, c.a_im, c.b_actuator_re, c.b_actuator_im
-    csr, csi, car, cai = c.c_sensor_re, c.c_sensor_im, c.ca2_re, c.ca2_im
-    wmr, wmi, w0r, w0i, w1r, w1i = c.wm_re, c.wm_im, c.w0_re, c.w0_im, c.w1_re, c.w1_im
-    s0r, s0i, s1r, s1i = c.s0_re, c.s0_im, c.s1_re, c.s1_im
-    bm_, b0_, b1_, sb0, sb1, bw = b.beta_m, b.beta_0, b.beta_1, b.sigma_0, b.sigma_1, b.beta_w
-    rs1, rs2, rf1, rf2, quad = b.r_slip, b.r_stick, b.r_slip_first, b.r_stick_first, b.quadratic
-    gs, gf, c0s, cms, c0f, cw = (b.gamma_1, b.gamma_1_first, b.gamma_0, b.gamma_m,
-                                 b.gamma_0_first, b.gamma_w)
+    ar, ai, bar, bai = rows[R.a_re], rows[R.a_im], rows[R.b_actuator_re], rows[R.b_actuator_im]
+    csr, csi, car, cai = rows[R.c_sensor_re], rows[R.c_sensor_im], rows[R.ca2_re], rows[R.ca2_im]
+    wmr, wmi, w0r, w0i = rows[R.wm_re], rows[R.wm_im], rows[R.w0_re], rows[R.w0_im]
+    w1r, w1i = rows[R.w1_re], rows[R.w1_im]
+    s0r, s0i, s1r, s1i = rows[R.s0_re], rows[R.s0_im], rows[R.s1_re], rows[R.s1_im]
+    bm_, b0_, b1_, sb0, sb1, bw = (b[S.beta_m], b[S.beta_0], b[S.beta_1], b[S.sigma_0],
+                                   b[S.sigma_1], b[S.beta_w])
+    rs1, rs2, rf1, rf2, quad = (b[S.r_slip], b[S.r_stick], b[S.r_slip_first],
+                                b[S.r_stick_first], b[S.quadratic])
+    gs, gf, c0s, cms, c0f, cw = (b[S.gamma_1], b[S.gamma_1_first], b[S.gamma_0], b[S.gamma_m],
+                                 b[S.gamma_0_first], b[S.gamma_w])
     law, p = fr.law, fr.p
     v_out, F_out, w_out, G_out, vobs_out = out.v, out.F, out.w, out.end, out.v_obs
     simple = law == LINEAR or (law == STICK_SLIP and p[STICK_SLIP_P.delta_v] < 0.0)
@@ -348,4 +387,5 @@ def _advance_hold_jit(J_, c_, b_, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C
     return done, (s, fprev, have, phin, Vn, known, pp)
 
 
-HOLD_KERNELS = {'fast': advance_hold_fast, 'reference': advance_hold_reference}
+#: ``bind(J, c, b, fr, fb) -> advance(h, V, u, out, v_limit)`` by kernel name
+HOLD_KERNELS = {'fast': bind_hold_fast, 'reference': bind_hold_reference}

@@ -15,7 +15,7 @@ the model's ``integration`` scheme (:mod:`squeal_ros.model.schemes`):
 F_k is the block's ``friction_force``, w_k its ``feedback_force``; the hold
 schemes' F_{k+1} and F_{k-1} (each with the held external force u_k of step k,
 and F_{k+1} at V_k) are its ``end_force`` and ``prev_force``, rebuilt from the
-block's record of the kernel calls (:func:`squeal_ros.model.iteration.hold_forces`;
+block's ``hold_record`` of the kernel calls (:func:`squeal_ros.model.iteration.hold_forces`;
 NaN in ``prev_force`` marks a step with the linear-hold weights).
 
 :class:`PressureStream` gives p(t) of a running simulator block by block (the
@@ -40,7 +40,7 @@ class ReplayWeights:
     """Per-component weights of one scheme's state update (complex, length C).
 
     Steady step: J_{k+1} = a J_k + x0 F_k + xm F_{k-1} + x1 F_{k+1} + b_act w_k;
-    a step without history (``prev_force`` NaN, or no ``prev_force``):
+    a step without history (``prev_force`` NaN):
     J_{k+1} = a J_k + s0 F_k + s1 F_{k+1} + b_act w_k.  For ``paper`` s0 = b of
     eq 4.5 and every other force weight is 0.
     """
@@ -70,21 +70,22 @@ def replay_weights(model) -> ReplayWeights:
     return ReplayWeights(ss.a, w.w0, w.wm, w.w1, w.s0, w.s1, ss.b_actuator, True)
 
 
-def _block_forces(rw: ReplayWeights, block) -> tuple[np.ndarray, ...]:
+def _block_forces(rw: ReplayWeights, block, forces=None) -> tuple[np.ndarray, ...]:
     """(F_k, F_{k+1}, F_{k-1}, w_k) of the block as the replay weighs them; F_{k-1} is NaN
-    on steps with the first-step weights (always for ``paper``)."""
+    on steps with the first-step weights (always for ``paper``).  ``forces``: the hold
+    schemes' (F_{k+1}, F_{k-1}) when given, else rebuilt from the block's record."""
     n = len(block.t)
     F = np.asarray(block.friction_force, dtype=float)
     w = np.zeros(n) if block.feedback_force is None else \
         np.asarray(block.feedback_force, dtype=float)
     if not rw.hold:
         return F, np.zeros(n), np.full(n, np.nan), w
-    from .iteration import hold_forces
-    forces = hold_forces(block)
     if forces is None:
-        raise ValueError('the block carries no hold-scheme forces (end_force/prev_force or '
-                         'hold_record, from Simulator.advance): its modal state cannot be '
-                         'replayed with the hold weights')
+        from .iteration import hold_forces
+        forces = hold_forces(block)
+    if forces is None:
+        raise ValueError('the block carries no hold_record (from Simulator.advance): its '
+                         'modal state cannot be replayed with the hold weights')
     return F, np.asarray(forces[0], dtype=float), np.asarray(forces[1], dtype=float), w
 
 
@@ -110,14 +111,16 @@ def _drive(rw: ReplayWeights, F, G, M, w) -> np.ndarray:
     return drive
 
 
-def modal_velocities(model, J0: np.ndarray, block, start_sample: int) -> np.ndarray:
+def modal_velocities(model, J0: np.ndarray, block, start_sample: int,
+                     forces=None) -> np.ndarray:
     """Contact velocities q_c(t) of every state component during ``block``, shape (C, n).
 
     Replays the scheme's update (:func:`replay_weights`; eq 4.5 for ``paper``) from
     ``J0``, the state before the block's first sample ``start_sample``, restarting
     from rest at each divergence of the block.  Row c is Re(-iψ g J_c) (the
     component's velocity at the contact if its shape were 1 there), so for cos
-    components Σ_c rows = contact velocity.
+    components Σ_c rows = contact velocity.  ``forces``: the hold schemes' (F_{k+1},
+    F_{k-1}) of the block, when it carries no record (a chunk cut out of a run).
     """
     from scipy import signal     # deferred: scipy.signal costs ~2 s to import (wheel start-up)
     from .coupling import state_space
@@ -127,7 +130,7 @@ def modal_velocities(model, J0: np.ndarray, block, start_sample: int) -> np.ndar
     comps = ss.components
     idx = np.array([j for j, _ in comps], dtype=int)
     c_unit = -1j * model.modes.psi[idx] * model.modes.g[idx]
-    drive_all = _drive(rw, *_block_forces(rw, block))
+    drive_all = _drive(rw, *_block_forces(rw, block, forces))
     rel = [d - start_sample for d in block.divergences]
     cuts = [0] + [d for d in rel if 0 < d < n] + [n]
     q = np.empty((len(comps), n))
@@ -335,11 +338,7 @@ def run_pressures(model, run, start: int = 0, chunk: int = CHUNK) -> np.ndarray:
     out = np.empty((len(kappa), max(0, n - start)))
     J = np.zeros(len(kappa), complex)
     fb = run.feedback_force if run.feedback_force is not None else np.zeros(n)
-    forces = hold_forces(run)
-
-    def cut(i, k0, k1):
-        return None if forces is None else forces[i][k0:k1]
-
+    forces = hold_forces(run)     # once for the run: a chunk cut from it has no record
     for k0 in range(0, n, chunk):
         k1 = min(n, k0 + chunk)
         part = dataclasses.replace(
@@ -347,21 +346,23 @@ def run_pressures(model, run, start: int = 0, chunk: int = CHUNK) -> np.ndarray:
             friction_force=run.friction_force[k0:k1],
             observer_velocity=run.observer_velocity[:, k0:k1],
             divergences=[d for d in run.divergences if k0 <= d < k1], stopped=False,
-            feedback_force=fb[k0:k1], state=None, end_force=cut(0, k0, k1),
-            prev_force=cut(1, k0, k1), hold_record=None)
+            feedback_force=fb[k0:k1], state=None, hold_record=None)
+        part_forces = None if forces is None else (forces[0][k0:k1], forces[1][k0:k1])
         if k1 > start:
-            q = modal_velocities(model, J, part, k0)
+            q = modal_velocities(model, J, part, k0, part_forces)
             lo = max(start, k0)
             out[:, lo - start:k1 - start] = kappa[:, None] * q[:, lo - k0:]
-        J = _advance_state(rw, J, part, k0)
+        J = _advance_state(rw, J, part, k0, part_forces)
     return out
 
 
-def _advance_state(rw: ReplayWeights, J0: np.ndarray, block, start_sample: int) -> np.ndarray:
+def _advance_state(rw: ReplayWeights, J0: np.ndarray, block, start_sample: int,
+                   forces=None) -> np.ndarray:
     """The state after ``block``: the iteration's own (``block.state``) when the block
     carries it, else replayed from J0 through its divergence resets in closed form,
     J_n = a^m J_s + Σ_k a^{m-1-k} drive_k over the m samples after the last reset s
-    (drive_k: the scheme's forcing of step k, :class:`ReplayWeights`)."""
+    (drive_k: the scheme's forcing of step k, :class:`ReplayWeights`; ``forces`` as in
+    :func:`_block_forces`)."""
     if getattr(block, 'state', None) is not None:
         return np.array(block.state, dtype=complex)
     n = len(block.t)
@@ -370,7 +371,7 @@ def _advance_state(rw: ReplayWeights, J0: np.ndarray, block, start_sample: int) 
     rel = [d - start_sample for d in block.divergences if 0 <= d - start_sample < n]
     s0 = max(rel) if rel else 0
     J = np.zeros_like(J0) if rel else np.asarray(J0, dtype=complex)
-    F, G, M, w = (x[s0:] for x in _block_forces(rw, block))
+    F, G, M, w = (x[s0:] for x in _block_forces(rw, block, forces))
     m = len(F)
     # a^(m-1-k) as exp(k ln a): 30x faster than complex ** (phase error ~ m · 1e-16);
     # a = 0 (a mode damped to nothing within one step) keeps only k = m-1
