@@ -12,7 +12,8 @@ Run: .venv/bin/python benchmarks/bench_kernel_compare.py /tmp/kbench [repeats [c
 Each repeat measures every case with the old and the new kernel (order alternating),
 each over ``BUDGET`` CPU seconds (process_time); the best of the repeats is printed, with
 the load average before and after (the machine is shared: best-of is the load-robust
-figure).
+figure), and the rate of the fastest single call (10 ms of simulated time) over all
+repeats, which a loaded machine disturbs least.
 """
 import os
 import sys
@@ -33,15 +34,19 @@ BUDGET = 0.4
 
 
 def speed(make, model):
+    """Simulated seconds per CPU second: the run over BUDGET, and its fastest call."""
     sim = make(model, 'fast')
     sim.advance(1000)                       # compile / warm up
     block = max(1000, int(0.01 / model.time_step))
     start = time.process_time()
     n = 0
+    fastest = float('inf')
     while time.process_time() - start < BUDGET:
+        t0 = time.process_time()
         sim.advance(block)
+        fastest = min(fastest, time.process_time() - t0)
         n += block
-    return n * model.time_step / (time.process_time() - start)
+    return n * model.time_step / (time.process_time() - start), block * model.time_step / fastest
 
 
 def main():
@@ -53,22 +58,26 @@ def main():
     cases = {f'5 modes, {s}': build_model(dict(base, integration=s))
              for s in ('paper', 'linear_hold', 'quadratic_hold')}
     cases.update({f'50 modes, {s}': build_model(dict(fifty, integration=s))
-                  for s in ('paper', 'linear_hold')})
+                  for s in ('paper', 'linear_hold', 'quadratic_hold')})
     if len(sys.argv) > 3:
         cases = {c: m for c, m in cases.items() if sys.argv[3] in c}
     kinds = {'old': old_iteration.Simulator, 'new': Simulator}
-    best = {(c, k): 0.0 for c in cases for k in kinds}
+    best = {(c, k): (0.0, 0.0) for c in cases for k in kinds}
     print('load before:', os.getloadavg())
     for r in range(repeats):
         order = ('old', 'new') if r % 2 == 0 else ('new', 'old')
         for c, model in cases.items():
             for k in order:
-                best[c, k] = max(best[c, k], speed(kinds[k], model))
+                best[c, k] = tuple(map(max, best[c, k], speed(kinds[k], model)))
     print('load after:', os.getloadavg())
-    print(f'{"case":<26} {"old":>10} {"new":>10}  new/old  (sim s / CPU s, best of {repeats})')
+    print(f'sim s / CPU s, best of {repeats} repeats of {BUDGET} s; "call": the fastest '
+          'single 10 ms call')
+    print(f'{"case":<26} {"old":>8} {"new":>8} {"new/old":>8} {"call old":>9} '
+          f'{"call new":>9} {"new/old":>8}')
     for c in cases:
-        o, n = best[c, 'old'], best[c, 'new']
-        print(f'{c:<26} {o:>9.1f}x {n:>9.1f}x  {n / o:7.3f}')
+        (o, oc), (n, nc) = best[c, 'old'], best[c, 'new']
+        print(f'{c:<26} {o:>7.1f}x {n:>7.1f}x {n / o:>8.3f} {oc:>8.1f}x {nc:>8.1f}x '
+              f'{nc / oc:>8.3f}')
 
 
 if __name__ == '__main__':

@@ -219,6 +219,7 @@ class Simulator:
             band = fb.band or (1.0, 0.0, 0.0, 0.0, 0.0)
             self._fb = Feedback(True, float(fb.gain), *(float(x) for x in band),
                                 bool(fb.band), float(fb.force_limit), z, ring, pos)
+        self._paper = self._kernel(self._J, self._modal, self._friction, self._fb)
         self._set_scheme(model, ss)
 
     def _set_scheme(self, model: Model, ss) -> None:
@@ -251,6 +252,7 @@ class Simulator:
         Jc = self._J.re + 1j * self._J.im
         self._history = History(float(np.sum(ss.c_contact * Jc).real), 0.0, 0.0, 0.0, 0.0, 0.0,
                                 float(np.sum(ca * Jc).real))
+        self._hold_coefficients = (coef, sums)
         self._hold = HOLD_KERNELS[self._kernel_name](self._J, coef, sums, self._friction,
                                                      self._fb)
         self._quadratic = model.integration == 'quadratic_hold'
@@ -305,8 +307,7 @@ class Simulator:
             out = Outputs(v[start:], F[start:], w[start:], vobs[:, start:],
                           F[start:] if G is None else G[start:])
             if self._hold is None:
-                done = self._kernel(self._J, self._modal, self._friction, self._fb, V[start:],
-                                    u[start:], out, self.model.velocity_limit)
+                done = self._paper(V[start:], u[start:], out, self.model.velocity_limit)
             else:
                 first_linear = self._history.steady == 0.0
                 phi_prev = self._history.phi_prev

@@ -24,7 +24,8 @@ b_contact, b_actuator, c_contact, c_sensor and the observers' c, (P, M)); ``fr``
 :func:`~squeal_ros.model.friction.friction_force` reads them for every law up to
 ``polach``); ``fb`` (:class:`Feedback`: the settings, and the biquad state, the delay
 line of length d + 1 and its write index, in place); V, u (per sample); ``out``
-(:class:`Outputs`); v_limit.
+(:class:`Outputs`); v_limit.  A simulator binds J, c, fr and fb once per model
+(:data:`KERNELS`, :func:`bind_fast`) and passes the rest per call.
 """
 from __future__ import annotations
 
@@ -183,6 +184,23 @@ def advance_fast(J, c, fr, fb, V, u, out, v_limit):
     return _advance_jit(tuple(J), tuple(c), tuple(fr), tuple(fb), V, u, tuple(out), v_limit)
 
 
+def bind_fast(J, c, fr, fb):
+    """``advance(V, u, out, v_limit) -> samples done``: :func:`advance_fast` on the state
+    ``J`` (in place) with ``c``, ``fr``, ``fb`` fixed, flattened to plain tuples once."""
+    fixed = (tuple(J), tuple(c), tuple(fr), tuple(fb))
+
+    def advance(V, u, out, v_limit):
+        return _advance_jit(*fixed, V, u, tuple(out), v_limit)
+    return advance
+
+
+def bind_reference(J, c, fr, fb):
+    """:func:`bind_fast` for the plain-Python oracle :func:`advance_reference`."""
+    def advance(V, u, out, v_limit):
+        return advance_reference(J, c, fr, fb, V, u, out, v_limit)
+    return advance
+
+
 @numba.njit(cache=True)
 def _advance_jit(J_, c_, fr_, fb_, V, u, out_, v_limit):
     J, c, fr, fb, out = State(*J_), Modal(*c_), Friction(*fr_), Feedback(*fb_), Outputs(*out_)
@@ -233,4 +251,5 @@ def _advance_jit(J_, c_, fr_, fb_, V, u, out_, v_limit):
     return v_out.shape[0]
 
 
-KERNELS = {'fast': advance_fast, 'reference': advance_reference}
+#: ``bind(J, c, fr, fb) -> advance(V, u, out, v_limit)`` by kernel name
+KERNELS = {'fast': bind_fast, 'reference': bind_reference}

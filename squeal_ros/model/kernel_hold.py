@@ -221,9 +221,6 @@ def advance_hold_reference(J, c, b, fr, fb, h, V, u, out, v_limit):
     return done, History(s, fprev, have, phin, Vn, known, pp)
 
 
-#: the rows of the packed per-component coefficients of the fast kernel: the (M,)
-#: fields of :class:`HoldModal`, by their names there
-HOLD_ROWS = slots('HoldRows', HoldModal._fields[:-2])
 #: the slots of the packed contact sums of the fast kernel: :class:`HoldScalars`' fields
 HOLD_SUMS = slots('HoldSums', HoldScalars._fields)
 
@@ -233,15 +230,14 @@ def bind_hold_fast(J, c, b, fr, fb):
     the hold schemes on the state ``J`` (in place) with the coefficients ``c``, ``b``,
     ``fr``, ``fb`` fixed.
 
-    The coefficients are packed once: the (M,) fields of ``c`` as the rows of one array
-    (:data:`HOLD_ROWS`), the sums ``b`` as one array (:data:`HOLD_SUMS`), so that a call
-    hands numba few objects (each array costs ~0.1 µs to unbox, each scalar of a tuple
-    ~0.05 µs), and the named tuples cross as plain tuples (numba's dispatcher types those
-    in C, named ones in Python).
+    The fixed arguments are prepared once: the named tuples as the plain tuples numba's
+    dispatcher types in C (named ones it types in Python), the sums ``b`` packed into one
+    array (:data:`HOLD_SUMS`; a float in a tuple costs ~0.05 µs a call to unbox).  The
+    per-component coefficients stay separate arrays: as rows of one 2-D array they cost
+    the 50-mode ``quadratic_hold`` loop 7-9 % (measured per sample, interleaved, under
+    load).
     """
-    rows = np.stack([np.asarray(getattr(c, f), dtype=float) for f in HOLD_ROWS._fields])
-    fixed = (tuple(J), rows, c.c_observers_re, c.c_observers_im, pack(HOLD_SUMS, b._asdict()),
-             tuple(fr), tuple(fb))
+    fixed = (tuple(J), tuple(c), pack(HOLD_SUMS, b._asdict()), tuple(fr), tuple(fb))
 
     def advance(h, V, u, out, v_limit):
         done, hist = _advance_hold_jit(*fixed, tuple(h), V, u, tuple(out), v_limit)
@@ -264,16 +260,17 @@ def advance_hold_fast(J, c, b, fr, fb, h, V, u, out, v_limit):
 
 
 @numba.njit(cache=True)
-def _advance_hold_jit(J_, rows, cor, coi, b, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C901 - one jitted time-step loop, kept in one piece
-    J, fr, fb, h, out = State(*J_), Friction(*fr_), Feedback(*fb_), History(*h_), Outputs(*out_)
-    R, S = HOLD_ROWS, HOLD_SUMS
+def _advance_hold_jit(J_, c_, b, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C901 - one jitted time-step loop, kept in one piece
+    J, c, fr, fb = State(*J_), HoldModal(*c_), Friction(*fr_), Feedback(*fb_)
+    h, out = History(*h_), Outputs(*out_)
+    S = HOLD_SUMS
     Jr, Ji = J.re, J.im
+    cor, coi = c.c_observers_re, c.c_observers_im
     N, P = Jr.shape[0], cor.shape[0]
-    ar, ai, bar, bai = rows[R.a_re], rows[R.a_im], rows[R.b_actuator_re], rows[R.b_actuator_im]
-    csr, csi, car, cai = rows[R.c_sensor_re], rows[R.c_sensor_im], rows[R.ca2_re], rows[R.ca2_im]
-    wmr, wmi, w0r, w0i = rows[R.wm_re], rows[R.wm_im], rows[R.w0_re], rows[R.w0_im]
-    w1r, w1i = rows[R.w1_re], rows[R.w1_im]
-    s0r, s0i, s1r, s1i = rows[R.s0_re], rows[R.s0_im], rows[R.s1_re], rows[R.s1_im]
+    ar, ai, bar, bai = c.a_re, c.a_im, c.b_actuator_re, c.b_actuator_im
+    csr, csi, car, cai = c.c_sensor_re, c.c_sensor_im, c.ca2_re, c.ca2_im
+    wmr, wmi, w0r, w0i, w1r, w1i = c.wm_re, c.wm_im, c.w0_re, c.w0_im, c.w1_re, c.w1_im
+    s0r, s0i, s1r, s1i = c.s0_re, c.s0_im, c.s1_re, c.s1_im
     bm_, b0_, b1_, sb0, sb1, bw = (b[S.beta_m], b[S.beta_0], b[S.beta_1], b[S.sigma_0],
                                    b[S.sigma_1], b[S.beta_w])
     rs1, rs2, rf1, rf2, quad = (b[S.r_slip], b[S.r_stick], b[S.r_slip_first],
