@@ -12,8 +12,8 @@ Run: .venv/bin/python benchmarks/bench_kernel_compare.py /tmp/kbench [repeats [c
 Each repeat measures every case with the old and the new kernel (order alternating),
 each over ``BUDGET`` CPU seconds (process_time); the best of the repeats is printed, with
 the load average before and after (the machine is shared: best-of is the load-robust
-figure), and the rate of the fastest single call (10 ms of simulated time) over all
-repeats, which a loaded machine disturbs least.
+figure), and the rate of the fastest single call (10 ms of simulated time, wall clock)
+over all repeats, which a loaded machine disturbs least.
 """
 import os
 import sys
@@ -34,7 +34,8 @@ BUDGET = 0.4
 
 
 def speed(make, model):
-    """Simulated seconds per CPU second: the run over BUDGET, and its fastest call."""
+    """Simulated seconds per second: over BUDGET CPU seconds, and in its fastest call
+    (wall clock, perf_counter: process_time ticks too coarsely for one call here)."""
     sim = make(model, 'fast')
     sim.advance(1000)                       # compile / warm up
     block = max(1000, int(0.01 / model.time_step))
@@ -42,9 +43,9 @@ def speed(make, model):
     n = 0
     fastest = float('inf')
     while time.process_time() - start < BUDGET:
-        t0 = time.process_time()
+        t0 = time.perf_counter()
         sim.advance(block)
-        fastest = min(fastest, time.process_time() - t0)
+        fastest = min(fastest, time.perf_counter() - t0)
         n += block
     return n * model.time_step / (time.process_time() - start), block * model.time_step / fastest
 
