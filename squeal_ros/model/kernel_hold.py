@@ -28,11 +28,14 @@ weights wm, w0, w1, s0, s1 per component, the observers' c); ``b``
 ``h`` (:class:`History`, what a step hands to the next); V, u (per sample); ``out``
 (:class:`~squeal_ros.model.kernel.Outputs`: v, F = φ_k + u_k, w, v_obs, and ``end``);
 v_limit.  Returns (samples done, the :class:`History` after them); stops before
-sample k when |v_k| exceeds ``v_limit`` or is not finite.
+sample k when |v_k| exceeds ``v_limit`` or is not finite.  A simulator binds J, c, b,
+fr and fb once per model (:data:`HOLD_KERNELS`, :func:`bind_hold_fast`) and passes the
+rest per call.
 
 ``out.end[k]`` (G) receives the step's end force φ_{k+1} + u_k only where V changes after
 the step (V[k+1] != V[k]); elsewhere φ_{k+1} is the next sample's φ
-(F_out[k+1] - u[k+1]) and, after the last step, ``History.phi_next``.  From these the modal
+(F_out[k+1] - u[k+1]) and, after the last step, ``History.phi_next`` (which the
+simulator adds to the record).  From these the modal
 sound replay rebuilds every step's forces
 (:func:`squeal_ros.model.iteration.hold_forces`) without a store per sample in
 the kernel (two stores per sample cost it 8-18 %).
@@ -46,8 +49,9 @@ import numba
 import numpy as np
 
 from . import implicit
-from .friction import friction_force, friction_slope
+from .friction import LINEAR, STICK_SLIP, STICK_SLIP_P, friction_force, friction_slope
 from .implicit import solve_step
+from .slots import pack, slots
 from .kernel import (Feedback, Friction, Outputs, State, _feedback_force, _feedback_jit,
                      _friction_jit)
 
@@ -217,19 +221,49 @@ def advance_hold_reference(J, c, b, fr, fb, h, V, u, out, v_limit):
     return done, History(s, fprev, have, phin, Vn, known, pp)
 
 
+#: the slots of the packed contact sums of the fast kernel: :class:`HoldScalars`' fields
+HOLD_SUMS = slots('HoldSums', HoldScalars._fields)
+
+
+def bind_hold_fast(J, c, b, fr, fb):
+    """``advance(h, V, u, out, v_limit) -> (samples done, History)``: the compiled loop of
+    the hold schemes on the state ``J`` (in place) with the coefficients ``c``, ``b``,
+    ``fr``, ``fb`` fixed.
+
+    The fixed arguments are prepared once: the named tuples as the plain tuples numba's
+    dispatcher types in C (named ones it types in Python), the sums ``b`` packed into one
+    array (:data:`HOLD_SUMS`; a float in a tuple costs ~0.05 µs a call to unbox).  The
+    per-component coefficients stay separate arrays: as rows of one 2-D array they cost
+    the 50-mode ``quadratic_hold`` loop 7-9 % (measured per sample, interleaved, under
+    load).
+    """
+    fixed = (tuple(J), tuple(c), pack(HOLD_SUMS, b._asdict()), tuple(fr), tuple(fb))
+
+    def advance(h, V, u, out, v_limit):
+        done, hist = _advance_hold_jit(*fixed, tuple(h), V, u, tuple(out), v_limit)
+        return done, History(*hist)
+    return advance
+
+
+def bind_hold_reference(J, c, b, fr, fb):
+    """:func:`bind_hold_fast` for the plain-Python oracle :func:`advance_hold_reference`."""
+    def advance(h, V, u, out, v_limit):
+        return advance_hold_reference(J, c, b, fr, fb, h, V, u, out, v_limit)
+    return advance
+
+
 def advance_hold_fast(J, c, b, fr, fb, h, V, u, out, v_limit):
     """Compiled per-sample loop of the hold schemes; state in place; returns (samples done,
-    the history after them).  The named tuples cross into numba as plain tuples (as in
-    :func:`~squeal_ros.model.kernel.advance_fast`)."""
-    done, hist = _advance_hold_jit(tuple(J), tuple(c), tuple(b), tuple(fr), tuple(fb),
-                                   tuple(h), V, u, tuple(out), v_limit)
-    return done, History(*hist)
+    the history after them).  Same arguments as :func:`advance_hold_reference`; packs the
+    coefficients on every call (a simulator binds them once: :func:`bind_hold_fast`)."""
+    return bind_hold_fast(J, c, b, fr, fb)(h, V, u, out, v_limit)
 
 
 @numba.njit(cache=True)
-def _advance_hold_jit(J_, c_, b_, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C901 - one jitted time-step loop, kept in one piece
-    J, c, b, fr, fb = State(*J_), HoldModal(*c_), HoldScalars(*b_), Friction(*fr_), Feedback(*fb_)
+def _advance_hold_jit(J_, c_, b, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C901 - one jitted time-step loop, kept in one piece
+    J, c, fr, fb = State(*J_), HoldModal(*c_), Friction(*fr_), Feedback(*fb_)
     h, out = History(*h_), Outputs(*out_)
+    S = HOLD_SUMS
     Jr, Ji = J.re, J.im
     cor, coi = c.c_observers_re, c.c_observers_im
     N, P = Jr.shape[0], cor.shape[0]
@@ -237,13 +271,15 @@ def _advance_hold_jit(J_, c_, b_, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C
     csr, csi, car, cai = c.c_sensor_re, c.c_sensor_im, c.ca2_re, c.ca2_im
     wmr, wmi, w0r, w0i, w1r, w1i = c.wm_re, c.wm_im, c.w0_re, c.w0_im, c.w1_re, c.w1_im
     s0r, s0i, s1r, s1i = c.s0_re, c.s0_im, c.s1_re, c.s1_im
-    bm_, b0_, b1_, sb0, sb1, bw = b.beta_m, b.beta_0, b.beta_1, b.sigma_0, b.sigma_1, b.beta_w
-    rs1, rs2, rf1, rf2, quad = b.r_slip, b.r_stick, b.r_slip_first, b.r_stick_first, b.quadratic
-    gs, gf, c0s, cms, c0f, cw = (b.gamma_1, b.gamma_1_first, b.gamma_0, b.gamma_m,
-                                 b.gamma_0_first, b.gamma_w)
+    bm_, b0_, b1_, sb0, sb1, bw = (b[S.beta_m], b[S.beta_0], b[S.beta_1], b[S.sigma_0],
+                                   b[S.sigma_1], b[S.beta_w])
+    rs1, rs2, rf1, rf2, quad = (b[S.r_slip], b[S.r_stick], b[S.r_slip_first],
+                                b[S.r_stick_first], b[S.quadratic])
+    gs, gf, c0s, cms, c0f, cw = (b[S.gamma_1], b[S.gamma_1_first], b[S.gamma_0], b[S.gamma_m],
+                                 b[S.gamma_0_first], b[S.gamma_w])
     law, p = fr.law, fr.p
     v_out, F_out, w_out, G_out, vobs_out = out.v, out.F, out.w, out.end, out.v_obs
-    simple = law == 0 or (law == 1 and p[3] < 0.0)
+    simple = law == LINEAR or (law == STICK_SLIP and p[STICK_SLIP_P.delta_v] < 0.0)
     on = fb.on
     s, fprev, have, phin, Vn, known, pp = h.v, h.phi_prev, h.steady, h.phi_next, h.V_next, \
         h.known, h.cav
@@ -348,4 +384,5 @@ def _advance_hold_jit(J_, c_, b_, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C
     return done, (s, fprev, have, phin, Vn, known, pp)
 
 
-HOLD_KERNELS = {'fast': advance_hold_fast, 'reference': advance_hold_reference}
+#: ``bind(J, c, b, fr, fb) -> advance(h, V, u, out, v_limit)`` by kernel name
+HOLD_KERNELS = {'fast': bind_hold_fast, 'reference': bind_hold_reference}
