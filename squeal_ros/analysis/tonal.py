@@ -262,6 +262,22 @@ class FrameAnalysis:
     level_change_db: float = math.nan
 
 
+#: the part of a one-third-octave band below its centre f_c, relative to f_c:
+#: 1 - 10^(-1/20) = 0.109 (base-10 bands, :func:`~squeal_ros.analysis.bands.third_octave_edges`)
+BAND_LOWER_HALF = 1.0 - 10.0 ** -0.05
+
+
+def resolving_segment_s(frequency_hz: float) -> float:
+    """Shortest Welch segment [s] that keeps a tone at ``frequency_hz`` inside its own
+    one-third-octave band: the main lobe of the Hann window's transform reaches ±2/T (the
+    window is a sum of three sinc kernels, at 0 and ±1/T, whose first common zeros lie at
+    ±2/T), and 2/T <= ``BAND_LOWER_HALF`` · f gives T >= 18.4/f (0.125 s at 147 Hz, 2.8 ms
+    at 6.46 kHz).  A shorter segment spreads the tone over the neighbouring bands and its
+    prominence (:func:`tonal_prominence`) reads low.  A resolution requirement of the
+    analysis, derived here, not a literature value."""
+    return 2.0 / (BAND_LOWER_HALF * check_positive('frequency_hz', frequency_hz))
+
+
 def analyze_frame(x: Any, fs: float, *, segment_duration: float = 0.02,
                   overlap: float = 0.5, window: str | tuple = 'hann', fmin: float = 100.0,
                   fmax: float = 20000.0) -> FrameAnalysis:
@@ -279,6 +295,11 @@ def analyze_frame(x: Any, fs: float, *, segment_duration: float = 0.02,
     fmin, fmax : float
         Range [Hz] searched for the dominant peak and covered by the bands
         (fmax is clipped to the top of the spectrum).
+
+    The prominence of a tone lower than ``segment_duration`` resolves
+    (:func:`resolving_segment_s`: below 920 Hz for 20 ms) is read from a Welch spectrum of
+    the same window with segments that resolve it, at most the whole window; the other
+    results keep ``segment_duration``.
     """
     f, psd = welch_psd(x, fs, segment_duration=segment_duration, overlap=overlap,
                        window=window)
@@ -287,7 +308,12 @@ def analyze_frame(x: Any, fs: float, *, segment_duration: float = 0.02,
     if not peak > 0:        # a silent window has no tone (the node publishes NaN too)
         freq = math.nan
     power = float(np.trapezoid(psd, f))
-    prominence = tonal_prominence(f, psd, freq) if freq > 0 else math.nan
+    prominence = math.nan
+    if freq > 0:
+        seg = min(resolving_segment_s(freq), x.size / fs)
+        fine = (f, psd) if seg <= segment_duration else welch_psd(
+            x, fs, segment_duration=seg, overlap=overlap, window=window)
+        prominence = tonal_prominence(*fine, freq)
     tone = tone_level_db(f, psd, freq) if freq > 0 else -math.inf
     return FrameAnalysis(f, psd, freq, peak, tone,
                          velocity_level_db(power), prominence,
