@@ -5,21 +5,32 @@ some stretches and not in others; the run's verdict judges only its final window
 :class:`SquealTimeline` takes the blocks of a run as they are simulated, judges every
 window of ``window`` s with the same criterion as the verdict
 (:func:`~squeal_ros.analysis.verdict.analyze_run`: tonal prominence >= 10 dB and
-level >= 40 dB re 1e-9 m/s, :func:`~squeal_ros.analysis.tonal.analyze_frame`) and
-joins consecutive squealing windows into intervals.  Memory: one window and the
-intervals, whatever the run's length.
+level >= 40 dB re 1e-9 m/s, :func:`~squeal_ros.analysis.tonal.analyze_frame`, and a tone
+that does not ring down, :func:`~squeal_ros.analysis.tonal.tone_decays`) and joins
+consecutive squealing windows into intervals.  Memory: one window and the intervals,
+whatever the run's length.
+
+The ring-down is judged against the stability analysis of the operating point in force:
+``growth_rates(t)`` gives each mode's linear growth rate δ at the conditions a block
+starting at ``t`` runs under (a route's V, U, s_x: :func:`squeal_ros.runs.pipeline.
+route_growth_rates`), and the largest growth rate of any eigenvalue there; a window takes
+the largest of each over its blocks, so that it counts as a ring-down of a mode only where
+that mode decays throughout it.  A tone that names no mode (or whose mode the analysis
+cannot pair) is judged by the slowest decay of the point when every eigenvalue decays:
+each component of the motion then falls at least that fast.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 from typing import Any
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from squeal_ros.thresholds import MIN_LEVEL_DB
 from squeal_ros.thresholds import ON_PROMINENCE_DB as PROMINENCE_THRESHOLD_DB
-from .tonal import analyze_frame, match_mode
+from .tonal import MAX_DECAY_DB, analyze_frame, match_mode, mode_index, tone_decays
 
 #: reference velocity of the levels [m/s] (ISO 1683)
 V_REF = 1e-9
@@ -57,12 +68,20 @@ class SquealTimeline:
     dt : time step Δt [s].
     modes : anything with ``frequency_hz`` and ``labels`` to name the mode, or None.
     window : window length [s]; at least two 20 ms Welch segments (default 0.05 s).
+    growth_rates : ``growth_rates(t)`` -> (rates, largest): the linear growth rate δ
+        [1/s] of each mode of ``modes`` at the operating point in force from time ``t``
+        [s] (a block's start), and the largest growth rate of any eigenvalue there, each
+        None where the stability analysis has no answer; None (default): no stability
+        analysis, no ring-down judged (prominence and level only).
+    max_decay_db : the decay threshold of :func:`~squeal_ros.analysis.tonal.tone_decays`.
 
     A trailing part shorter than a window is not judged.
     """
     dt: float
     modes: Any = None
     window: float = 0.05
+    growth_rates: Callable[[float], Sequence[float] | None] | None = None
+    max_decay_db: float = MAX_DECAY_DB
     intervals: list[SquealInterval] = field(default_factory=list)
     judged: int = 0
 
@@ -73,10 +92,18 @@ class SquealTimeline:
         self._buf = np.empty(self._n)
         self._fill = 0
         self._open = False          # the last judged window squealed
+        self._rates: np.ndarray | None = None    # largest δ per mode over the window
+        self._largest: float | None = None        # largest δ of any eigenvalue
+        self._unpaired = self._unbounded = False  # a block of the window had no answer
 
     def append(self, block) -> None:
         x = np.asarray(block.velocity, dtype=float)
+        point = (None, None)
+        if self.growth_rates is not None and x.size:
+            point = self.growth_rates(float(np.asarray(block.t)[0]))
         while x.size:
+            if self.growth_rates is not None:
+                self._hold(*point)
             take = min(self._n - self._fill, x.size)
             self._buf[self._fill:self._fill + take] = x[:take]
             self._fill += take
@@ -84,6 +111,30 @@ class SquealTimeline:
             if self._fill == self._n:
                 self._judge()
                 self._fill = 0
+                self._rates, self._largest = None, None
+                self._unpaired = self._unbounded = False
+
+    def _hold(self, rates, largest) -> None:
+        """Take a block's growth rates into the window's largest ones."""
+        if rates is None:
+            self._unpaired = True
+        else:
+            r = np.asarray(rates, dtype=float)
+            self._rates = r if self._rates is None else np.maximum(self._rates, r)
+        if largest is None:
+            self._unbounded = True
+        else:
+            self._largest = largest if self._largest is None else max(self._largest, largest)
+
+    def _growth(self, mode) -> float | None:
+        """The window's largest δ [1/s] of ``mode``; for a tone of no paired mode the
+        largest δ of any eigenvalue when that decays; else None (no answer)."""
+        j = None if self.modes is None else mode_index(mode, self.modes.labels)
+        if j is not None and not self._unpaired and self._rates is not None:
+            return float(self._rates[j])
+        if not self._unbounded and self._largest is not None and self._largest < 0:
+            return self._largest
+        return None
 
     def _judge(self) -> None:
         start = self.judged * self._n * self.dt
@@ -99,13 +150,16 @@ class SquealTimeline:
         frame = analyze_frame(self._buf, 1.0 / self.dt)
         squeal = (frame.prominence_db >= PROMINENCE_THRESHOLD_DB
                   and frame.level_db >= MIN_LEVEL_DB)
+        mode = None
+        if squeal and self.modes is not None:
+            mode = match_mode(frame.frequency_hz, self.modes.frequency_hz, self.modes.labels,
+                              0.05)
+        if squeal and self.growth_rates is not None:
+            squeal = not tone_decays(frame.level_change_db, self._growth(mode),
+                                     self.window, self.max_decay_db)
         if not squeal:
             self._open = False
             return
-        mode = None
-        if self.modes is not None:
-            mode = match_mode(frame.frequency_hz, self.modes.frequency_hz, self.modes.labels,
-                              0.05)
         if self._open:
             iv = self.intervals[-1]
             iv.end_s = end

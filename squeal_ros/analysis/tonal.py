@@ -362,6 +362,23 @@ def decaying(change_db: float, max_decay_db: float = MAX_DECAY_DB,
     return bool(ring_down < 0 and change_db <= 0.5 * ring_down)
 
 
+def tone_decays(change_db: float, growth_rate_per_s: float | None, duration_s: float,
+                max_decay_db: float = MAX_DECAY_DB) -> bool:
+    """Whether a tone whose level changed by ``change_db`` between the halves of a window
+    of ``duration_s`` [s] rings down, judged against the stability analysis of its mode.
+
+    ``growth_rate_per_s`` δ [1/s] is the mode's linear growth rate at the operating point
+    in force (None: no analysis, or the tone is no mode's).  A mode that the analysis finds
+    growing (δ >= 0) does not ring down: a fall of its tone is its limit cycle following
+    the conditions (its amplitude is of order V), not a decay.  Otherwise
+    :func:`decaying` with the mode's own ring-down (:func:`ring_down_db`; none when δ is
+    None, then the ``max_decay_db`` fall alone).
+    """
+    if growth_rate_per_s is not None and growth_rate_per_s >= 0:
+        return False
+    return decaying(change_db, max_decay_db, ring_down_db(growth_rate_per_s, duration_s))
+
+
 def mode_index(label, labels: Sequence) -> int | None:
     """Position of ``label`` (from :func:`match_mode`) in ``labels``, or None."""
     if label is None:

@@ -173,6 +173,40 @@ def run_analyzer(model: Any) -> StreamAnalyzer:
                           mode_growth_rates=mode_growth_rates(model))
 
 
+#: operating points whose growth rates a route run keeps (a transition gives one per block)
+ROUTE_RATES_CACHE = 1024
+
+
+def route_growth_rates(model: Any, route: Any) -> Callable[[float], tuple]:
+    """``rates(t)``: the stability analysis of the operating point a route block starting
+    at ``t`` [s] runs under (V, and U and s_x of the creep_curve and polach laws, read as
+    :func:`route_block` reads them), for the route timeline's ring-down test
+    (:class:`~squeal_ros.analysis.timeline.SquealTimeline`): (:func:`mode_growth_rates`,
+    the largest growth rate of any eigenvalue,
+    :func:`~squeal_ros.model.stability.max_growth_rate`), each None where the analysis has
+    no answer; each point analysed once."""
+    import dataclasses
+    from functools import lru_cache
+    from ..model.route import clock_time, with_rolling_speed
+    from ..model.stability import max_growth_rate
+
+    @lru_cache(maxsize=ROUTE_RATES_CACHE)
+    def at_point(V: float, U: float, s_x: float) -> tuple:
+        point = dataclasses.replace(with_rolling_speed(model, U, s_x), crabbing_speed=V)
+        rates = mode_growth_rates(point)
+        try:
+            largest = float(max_growth_rate(point))
+        except (ArithmeticError, RuntimeError, ValueError):
+            largest = None
+        return (None if rates is None else tuple(rates)), largest
+
+    def rates(t: float) -> tuple:
+        st = route.states([clock_time(t)])
+        return at_point(float(st['crabbing_speed'][0]), float(st['rolling_speed'][0]),
+                        float(st['longitudinal_creepage'][0]))
+    return rates
+
+
 def route_block(sim, route, n: int):
     """One block under a route: V (and U and s_x of the creep_curve and polach laws) at the block
     start's clock time (:func:`~squeal_ros.model.route.clock_time`, as the route node reads the
@@ -246,7 +280,8 @@ def simulate_run(model: Any, samples: int, *, kernel: str = 'fast', route: Any =
         writer = RunWriter(out, model, samples, store_time=store_time)
     if route is not None:           # where on the route it squeals (analysis/timeline.py)
         from ..analysis.timeline import SquealTimeline
-        timeline = SquealTimeline(model.time_step, model.modes)
+        timeline = SquealTimeline(model.time_step, model.modes,
+                                  growth_rates=route_growth_rates(model, route))
         sinks.append(timeline)
     analyzer = run_analyzer(model)
     try:
