@@ -4,9 +4,12 @@
 [--plot run.png] [--view [--view-port P]] [--ros-args --params-file config/wheel.yaml]``
 (what ``make run`` runs) starts the three nodes on one executor and prints a status line twice a
 second: simulation time, squeal frequency, level and mode (from the spectrum
-node) and the controller's last action.  The wheel starts squealing on the given
-case; the controller is switched on at ``--control-on`` and off at
-``--control-off`` (simulation time), so the squeal is seen to appear, be
+node, which names the tone from the wheel's own modal set) and the controller's last
+action.  With a vehicle (``vehicle.file``) the level is the A-weighted level at the
+receiver [dB(A)] and a route's position, speed and V read in m, km/h and m/s.  The
+wheel starts squealing on the given case; the controller is switched on at
+``--control-on`` and off at ``--control-off`` (simulation time), so the squeal is seen
+to appear, be
 suppressed and return.  The run ends with a summary of the squeal level in each
 phase and, with ``--plot``, a plot of the whole run.
 
@@ -50,8 +53,9 @@ from .wheel import WheelNode
 class Monitor(Node):
     """Collects the streams and verdicts the status lines and the summary show."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, vehicle: bool = False, **kwargs):
         super().__init__('demo_monitor', **kwargs)
+        self.vehicle = bool(vehicle)     # a vehicle file: dB(A), m and km/h (status_line)
         self.t: list[np.ndarray] = []
         self.v: list[np.ndarray] = []
         self.F: list[np.ndarray] = []
@@ -101,18 +105,29 @@ class Monitor(Node):
             self.action = msg.data
 
     def status_line(self, phase: str) -> str:
+        """One status line: time, where on the route (with ``--route``), the tone and its
+        mode, the spectrum node's verdict and the controller's last action.  The tone's
+        level is the contact velocity's [dB re 1e-9 m/s] on the lab disc; with a vehicle
+        it is the A-weighted level at the receiver [dB(A)], as ``squeal assess`` gives it,
+        and the route reads in m and km/h."""
         mode = f'({self.mode[0]},{self.mode[1]})' if self.mode[0] >= 0 else '  -  '
-        if self.level >= 0:
-            tone = f'{self.frequency:7.1f} Hz {self.level:5.1f} dB'
-        else:   # without excitation noise a silent disc has no tone to name
+        level_a = f'{self.level_a:6.1f}' if math.isfinite(self.level_a) else '     -'
+        if not self.level >= 0:   # without excitation noise a silent disc has no tone to name
             tone, mode = '      - Hz  < 0 dB', '  -  '
+        elif self.vehicle:
+            tone = f'{self.frequency:7.1f} Hz {level_a} dB(A)'
+        else:
+            tone = f'{self.frequency:7.1f} Hz {self.level:5.1f} dB'
         where = ''
         if self.route_state is not None:     # [t, s, curvature, U, psi, V, creepage]
-            _, s, kappa, _, _, V, _ = self.route_state
-            radius = f'R {1 / kappa:7.3g} m' if kappa > 0 else 'straight   '
-            level_a = f'{self.level_a:6.1f}' if math.isfinite(self.level_a) else '     -'
-            where = (f'at {s * 1e3:8.4g} mm, {radius}, V {V * 1e6:6.2f} um/s, '
-                     f'{level_a} dB(A) | ')     # '-' until the first spectrum window
+            _, s, kappa, U, _, V, _ = self.route_state
+            if self.vehicle:
+                radius = f'R {1 / kappa:6.4g} m' if kappa > 0 else 'straight  '
+                where = f'at {s:7.2f} m, {radius}, U {U * 3.6:5.1f} km/h, V {V:6.3f} m/s | '
+            else:
+                radius = f'R {1 / kappa:7.3g} m' if kappa > 0 else 'straight   '
+                where = (f'at {s * 1e3:8.4g} mm, {radius}, V {V * 1e6:6.2f} um/s, '
+                         f'{level_a} dB(A) | ')     # '-' until the first spectrum window
         return (f't = {self.sim_time:6.2f} s | {where}{tone} '
                 f'mode {mode} | {"SQUEAL" if self.squealing else "quiet "} | control {phase}: '
                 f'{self.action}')
@@ -194,10 +209,17 @@ def run_demo(opts, context=None, files=()) -> dict:
         wheel = WheelNode(autostart=False, parameter_overrides=wheel_over, **kw)
         nodes.append(wheel)
         warn_unused_params_files(wheel, files)
-        nodes.append(SpectrumNode(**kw))
+        vehicle = bool(wheel.get_parameter('vehicle.file').value)
+        if vehicle and not getattr(opts, 'route', None):     # its level is in dB(A)
+            wheel.set_parameters([Parameter('publish_sound_pressure', value=True)])
+        spectrum = SpectrumNode(**kw)
+        # the wheel's own modal set names the tone (an FE wheel's modes are not in the
+        # spectrum node's own parameters)
+        spectrum.use_modes(wheel.model.modes, f'node {wheel.get_fully_qualified_name()}')
+        nodes.append(spectrum)
         controller = ControllerNode(parameter_overrides=ctl_over, **kw)
         nodes.append(controller)
-        monitor = Monitor(**kw)
+        monitor = Monitor(vehicle=vehicle, **kw)
         nodes.append(monitor)
         if getattr(opts, 'view', False):
             from .view import ViewNode

@@ -262,11 +262,16 @@ class SpectrumNode(Node):
                 self._modes_source = f'own parameters (waiting for {client.node_name})'
 
     def _on_remote_modes(self, modes: ModalSet, node_name: str) -> None:
+        self.use_modes(modes, f'node {node_name}')
+
+    def use_modes(self, modes: ModalSet, source: str) -> None:
+        """Match peaks against ``modes`` from now on (``source``: where they come from,
+        e.g. 'node /wheel' for a wheel in the same process, as the demo hands it over)."""
         with self._lock:
             self._modes = modes
-            self._modes_source = f'node {node_name}'
+            self._modes_source = source
             text = self._mode_text()
-        self.get_logger().info(f'modal set from {node_name}: {text}')
+        self.get_logger().info(f'modal set from {source}: {text}')
 
     def _on_modes_problem(self, kind: str, detail: str, level: str = 'warning') -> None:
         with self._lock:
