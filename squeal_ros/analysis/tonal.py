@@ -296,6 +296,8 @@ def analyze_frame(x: Any, fs: float, *, segment_duration: float = 0.02,
         Range [Hz] searched for the dominant peak and covered by the bands
         (fmax is clipped to the top of the spectrum).
 
+    Notes
+    -----
     The prominence of a tone lower than ``segment_duration`` resolves
     (:func:`resolving_segment_s`: below 920 Hz for 20 ms) is read from a Welch spectrum of
     the same window with segments that resolve it, at most the whole window; the other
