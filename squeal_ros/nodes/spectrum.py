@@ -252,8 +252,8 @@ class SpectrumNode(Node):
     # ------------------------------------------------------------------ modal set via service
     def _setup_modes_client(self, name: str) -> None:
         """Read the modal set from node ``name`` ('' = own parameters); raises if invalid."""
-        client = ModesFromNode(self, name, self._on_remote_modes, self._on_modes_problem) \
-            if name else None
+        client = None if not name else ModesFromNode(
+            self, name, lambda m, n: self.use_modes(m, f'node {n}'), self._on_modes_problem)
         if self._mclient is not None:
             self._mclient.destroy()
         self._mclient = client
@@ -261,12 +261,8 @@ class SpectrumNode(Node):
             with self._lock:
                 self._modes_source = f'own parameters (waiting for {client.node_name})'
 
-    def _on_remote_modes(self, modes: ModalSet, node_name: str) -> None:
-        self.use_modes(modes, f'node {node_name}')
-
     def use_modes(self, modes: ModalSet, source: str) -> None:
-        """Match peaks against ``modes`` from now on (``source``: where they come from,
-        e.g. 'node /wheel' for a wheel in the same process, as the demo hands it over)."""
+        """Match peaks against ``modes`` (from ``source``, e.g. 'node /wheel') from now on."""
         with self._lock:
             self._modes = modes
             self._modes_source = source
