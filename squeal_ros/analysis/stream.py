@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 
 from squeal_ros.thresholds import MIN_LEVEL_DB, ON_PROMINENCE_DB
-from .tonal import (MAX_DECAY_DB, analyze_frame, decaying, half_change_db, match_mode,
-                    mode_index, ring_down_db)
+from .tonal import (MAX_DECAY_DB, analyze_frame, half_change_db, match_mode, mode_index,
+                    ring_down_db, tone_decays)
 from .transients import band_component_envelope, fit_growth_rate, onset_time
 from .verdict import RunVerdict, analyze_run, refine_growth
 
@@ -214,7 +214,7 @@ class StreamAnalyzer:
                               fmin=o['fmin'], fmax=o['fmax'])
         loud = frame.level_db >= o['min_level_db']
         tonal = bool(frame.prominence_db >= o['prominence_threshold_db'] and loud)
-        squeal, change, ring = False, math.nan, math.nan
+        squeal, change, ring, growth = False, math.nan, math.nan, None
         mode = None
         if self.modes is not None and loud:
             mode = match_mode(frame.frequency_hz, self.modes.frequency_hz, self.modes.labels,
@@ -229,9 +229,10 @@ class StreamAnalyzer:
             change = half_change_db(comp_tail[final])
             j = mode_index(mode, self.modes.labels) if self.modes is not None else None
             if j is not None and o['mode_growth_rates'] is not None:
-                ring = ring_down_db(float(np.asarray(o['mode_growth_rates'], float)[j]),
-                                    n_final * dt)
-            squeal = tonal and not decaying(change, o['max_decay_db'], ring)
+                growth = float(np.asarray(o['mode_growth_rates'], float)[j])
+            ring = ring_down_db(growth, n_final * dt)
+            squeal = tonal and not tone_decays(change, growth, n_final * dt,
+                                               o['max_decay_db'])
             if squeal and final_amplitude > 0:
                 t_head, v_head, _ = self.head()
                 env_head = band_component_envelope(v_head, fs, f0, bw)[1]
@@ -254,5 +255,5 @@ class StreamAnalyzer:
             final_window_s=(float(t_tail[final][0]), float(t_tail[-1])),
             growth_method=method,
             tone_change_db=None if not math.isfinite(change) else float(change),
-            decaying=decaying(change, o['max_decay_db'], ring),
+            decaying=tone_decays(change, growth, n_final * dt, o['max_decay_db']),
             ring_down_db=None if not math.isfinite(ring) else float(ring))

@@ -10,8 +10,8 @@ import numpy as np
 from squeal_ros.thresholds import MIN_LEVEL_DB, ON_PROMINENCE_DB
 from .checks import as_signal, check_positive, sample_interval
 from .modal_fit import leading_growth_rate
-from .tonal import (MAX_DECAY_DB, analyze_frame, decaying, half_change_db, match_mode,
-                    mode_index, ring_down_db)
+from .tonal import (MAX_DECAY_DB, analyze_frame, half_change_db, match_mode, mode_index,
+                    ring_down_db, tone_decays)
 from .transients import band_component_envelope, fit_growth_rate, onset_time
 
 # --------------------------------------------------------------------------- offline verdict
@@ -119,7 +119,9 @@ def analyze_run(t: Any, velocity: Any, friction_force: Any = None, modes: Any = 
        window of T) and the run is no squeal.  With ``mode_growth_rates`` (the linear
        stability analysis), a tone of a mode that analysis finds decaying is a decay
        once it falls by half its own ring-down 4.34 δT dB (``ring_down_db``): a lightly
-       damped wheel mode rings down for seconds, by a fraction of a dB per window.
+       damped wheel mode rings down for seconds, by a fraction of a dB per window;
+       a tone of a mode it finds growing is no ring-down (:func:`tone_decays`, the
+       judgement the route timeline makes too).
     3. *Onset*: first time the envelope reaches ``onset_fraction`` of the final
        amplitude (:func:`onset_time`), i.e. the end of the growth stage and the
        approach to the limit cycle.  (For a run that grows without bound, e.g.
@@ -194,11 +196,12 @@ def analyze_run(t: Any, velocity: Any, friction_force: Any = None, modes: Any = 
         change = half_change_db(component[final])
     else:                               # silent: no tone to follow
         env, final_amplitude, change = np.zeros_like(v), 0.0, math.nan
-    ring = math.nan
+    growth = None
     j = mode_index(mode, modes.labels) if modes is not None else None
     if j is not None and mode_growth_rates is not None:
-        ring = ring_down_db(float(np.asarray(mode_growth_rates, float)[j]), n_final * dt)
-    decays = decaying(change, max_decay_db, ring)
+        growth = float(np.asarray(mode_growth_rates, float)[j])
+    ring = ring_down_db(growth, n_final * dt)
+    decays = tone_decays(change, growth, n_final * dt, max_decay_db)
     squeal = tonal and not decays
     onset = math.nan
     growth, g_start, g_end = math.nan, math.nan, math.nan
