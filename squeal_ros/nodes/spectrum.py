@@ -252,8 +252,8 @@ class SpectrumNode(Node):
     # ------------------------------------------------------------------ modal set via service
     def _setup_modes_client(self, name: str) -> None:
         """Read the modal set from node ``name`` ('' = own parameters); raises if invalid."""
-        client = ModesFromNode(self, name, self._on_remote_modes, self._on_modes_problem) \
-            if name else None
+        client = None if not name else ModesFromNode(
+            self, name, lambda m, n: self.use_modes(m, f'node {n}'), self._on_modes_problem)
         if self._mclient is not None:
             self._mclient.destroy()
         self._mclient = client
@@ -261,12 +261,13 @@ class SpectrumNode(Node):
             with self._lock:
                 self._modes_source = f'own parameters (waiting for {client.node_name})'
 
-    def _on_remote_modes(self, modes: ModalSet, node_name: str) -> None:
+    def use_modes(self, modes: ModalSet, source: str) -> None:
+        """Match peaks against ``modes`` (from ``source``, e.g. 'node /wheel') from now on."""
         with self._lock:
             self._modes = modes
-            self._modes_source = f'node {node_name}'
+            self._modes_source = source
             text = self._mode_text()
-        self.get_logger().info(f'modal set from {node_name}: {text}')
+        self.get_logger().info(f'modal set from {source}: {text}')
 
     def _on_modes_problem(self, kind: str, detail: str, level: str = 'warning') -> None:
         with self._lock:
