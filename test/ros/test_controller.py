@@ -245,6 +245,7 @@ def test_controller_subscribes_to_contact_velocity_only_under_force_strategies(r
 
 def test_demo_plot_marks_when_control_is_on(ros_context, tmp_path, monkeypatch):
     from types import SimpleNamespace
+
     from matplotlib.figure import Figure
     figures = []
     real = Figure.savefig

@@ -15,8 +15,6 @@ from helpers import config, run_cli
 from processes import PY, squeal_env, squeal_process
 
 
-
-
 def test_installed_console_script_runs():
     exe = os.path.join(os.path.dirname(sys.executable), 'squeal')
     if not os.path.exists(exe):

@@ -10,14 +10,20 @@ import os
 
 import numpy as np
 import pytest
-from conftest import ROOT
 
 from squeal_ros.analysis.timeline import SquealTimeline
 from squeal_ros.model.route import load_route
 from squeal_ros.model.system import build_model
 from squeal_ros.params.vehicle import vehicle_file_params
-from squeal_ros.runs.pipeline import (route_growth_rates, route_model, route_squeal,
-                                      simulate_run, stream_run)
+from squeal_ros.runs.pipeline import (
+    route_growth_rates,
+    route_model,
+    route_squeal,
+    simulate_run,
+    stream_run,
+)
+
+from conftest import ROOT
 
 TRAM = os.path.join(ROOT, 'config', 'vehicles', 'tram_example.yaml')
 ROUTE = os.path.join(ROOT, 'config', 'route_tram_curve.yaml')

@@ -7,9 +7,14 @@ import pytest
 
 from squeal_ros.model import build_model
 from squeal_ros.model.iteration import HoldCall, Simulator, hold_forces, join_blocks
-from squeal_ros.model.sound_replay import (_advance_state, component_pressure_factors,
-                                           modal_velocities, radiator, replay_weights,
-                                           run_pressures)
+from squeal_ros.model.sound_replay import (
+    _advance_state,
+    component_pressure_factors,
+    modal_velocities,
+    radiator,
+    replay_weights,
+    run_pressures,
+)
 from squeal_ros.params import defaults
 
 

@@ -7,6 +7,7 @@ import re
 from types import SimpleNamespace
 
 import pytest
+
 from conftest import ROOT, next_domain_id
 
 TRAM = os.path.join(ROOT, 'config', 'vehicles', 'tram_example.yaml')

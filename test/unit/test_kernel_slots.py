@@ -7,9 +7,14 @@ import pytest
 from squeal_ros.model import build_model
 from squeal_ros.model.iteration import Simulator
 from squeal_ros.model.kernel import Outputs
-from squeal_ros.model.kernel_hold import (HOLD_SUMS, HoldModal, HoldScalars,
-                                          advance_hold_fast, bind_hold_fast,
-                                          bind_hold_reference)
+from squeal_ros.model.kernel_hold import (
+    HOLD_SUMS,
+    HoldModal,
+    HoldScalars,
+    advance_hold_fast,
+    bind_hold_fast,
+    bind_hold_reference,
+)
 
 
 def _distinct_coefficients(M=3, P=2):
