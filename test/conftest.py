@@ -47,6 +47,13 @@ for _ in range(os.getpid() % len(_RANGE)):
     next(_DOMAINS)
 
 
+def pytest_collection_finish(session):
+    """Move what import and collection made (modules, test items) out of the garbage
+    collector's sight, as the nodes' entry points do: its passes, which the in-process
+    nodes wait on, then scan only what the tests make."""
+    gc.freeze()
+
+
 def pytest_collection_modifyitems(items):
     """The system tier (processes: the CLI end to end, colcon, Ctrl-C, DDS kill) is slow."""
     system = os.path.join(ROOT, 'test', 'system') + os.sep

@@ -83,14 +83,16 @@ def run_cli(capsys, *args):
     return code, out, err
 
 
-def wait(predicate, timeout: float, what: str):
-    """Poll ``predicate`` every 20 ms until true; fail naming ``what`` after ``timeout`` s."""
+def wait(predicate, timeout: float, what='condition', period: float = 0.02):
+    """Poll ``predicate`` every ``period`` s until true; fail naming ``what`` (text, or a
+    function giving it) after ``timeout`` s."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if predicate():
             return
-        time.sleep(0.02)
-    raise AssertionError(f'timed out waiting for {what}')
+        time.sleep(period)
+    what = what() if callable(what) else what
+    raise AssertionError(f'timed out after {timeout} s waiting for {what}')
 
 
 def one_line(err: str) -> str:

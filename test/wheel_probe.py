@@ -13,6 +13,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from squeal_ros.nodes.blocks import read_block
 from squeal_ros.nodes.qos import BLOCK_QOS
 
+import helpers
 from helpers import Spinner
 
 DT = 6e-6
@@ -73,13 +74,7 @@ class Probe:
             self.clock.append(msg.clock.sec + msg.clock.nanosec * 1e-9)
 
     def wait(self, predicate, timeout, what='condition'):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return
-            time.sleep(0.01)
-        what = what() if callable(what) else what
-        raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+        helpers.wait(predicate, timeout, what, period=0.01)
 
     def wait_matched(self, timeout=10.0):
         """Until the wheel's outputs and the probe's inputs are connected both ways."""

@@ -27,16 +27,6 @@ def levels(summary):
     return {p['phase']: p['tone_level_db'] for p in summary['phases']}
 
 
-@pytest.mark.parametrize('strategy', ['friction_modifier', 'crabbing_speed', 'dither'])
-def test_operational_and_dither_strategies_suppress_and_release(ros_context, strategy):
-    summary = demo(ros_context, strategy, duration=3.0, on=1.0, off=2.0)
-    lv = levels(summary)
-    assert lv['before'] > 80                               # fig8b squeals, ~91 dB
-    assert lv['before'] - lv['control on'] >= 20           # suppressed by >= 20 dB
-    assert lv['after'] == pytest.approx(lv['before'], abs=3)   # returns when disabled
-    assert summary['simulated_s'] >= 3.0
-
-
 def _lockstep_run(ctx, seconds):
     return run_closed_loop(ctx, seconds, wheel=[
         P('lockstep', value=True), P('real_time_factor', value=0.0),

@@ -30,6 +30,7 @@ from squeal_ros.params import ParameterError
 from squeal_ros.params.paramfile import resolve
 
 from conftest import ROOT
+import helpers
 from helpers import Spinner
 
 CONFIG = os.path.join(ROOT, 'config')
@@ -107,12 +108,7 @@ class Rig:
 
     @staticmethod
     def wait(predicate, timeout, what='condition'):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return
-            time.sleep(0.005)
-        raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+        helpers.wait(predicate, timeout, what, period=0.005)
 
     def publish(self, topic, msg, ahead=20):
         """Publish one message, never more than ``ahead`` messages before the node."""

@@ -25,6 +25,7 @@ from squeal_ros.model.system import build_model
 from squeal_ros.nodes.blocks import read_block
 from squeal_ros.nodes.wheel import BLOCK_QOS, WheelNode
 
+import helpers
 from helpers import Spinner
 
 DT = 6e-6
@@ -84,12 +85,7 @@ class Manager:
             return len(self.blocks)
 
     def wait(self, pred, timeout, what):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if pred():
-                return
-            time.sleep(0.01)
-        raise AssertionError(f'timed out waiting for {what}')
+        helpers.wait(pred, timeout, what, period=0.01)
 
     def close(self):
         for sp in self.spinners:

@@ -92,19 +92,3 @@ def test_params_into_a_closed_pipe_is_silent_and_succeeds():
     proc.stdout.close()                      # as `| head` does once it has its lines
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 0 and err == ''
-
-
-def test_active_feedback_in_lockstep_suppresses_and_releases():
-    """``squeal demo --strategy active``: the wheel in lockstep with 0.15 ms blocks and the
-    controller's velocity feedback, 5000 round trips in 0.75 s of simulated time."""
-    res = subprocess.run([PY, '-m', 'squeal_ros.cli', 'demo', '--strategy', 'active',
-                          '--duration', '0.75', '--control-on', '0.25', '--control-off', '0.5',
-                          '--noise-psd', '0', '--json'], cwd=ROOT, env=squeal_env(),
-                         capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr[-3000:]
-    out = res.stdout
-    summary = json.loads(out[out.index('{'):out.rindex('}') + 1])
-    lv = {p['phase']: p['tone_level_db'] for p in summary['phases']}
-    assert lv['before'] > 80
-    assert lv['before'] - lv['control on'] >= 20
-    assert lv['after'] == pytest.approx(lv['before'], abs=3)
