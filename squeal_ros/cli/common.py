@@ -19,17 +19,32 @@ def add_param_args(p: argparse.ArgumentParser) -> None:
     p.add_argument('--json', action='store_true', help='print JSON instead of a table')
 
 
-def model_of(args):
-    """The validated model of ``args.params_file`` and ``args.param``."""
-    from squeal_ros.model.system import build_model
+def params_of(args) -> dict:
+    """The model parameters of ``args.params_file`` and ``args.param``, with what the
+    wheel's ``vehicle.file`` there sets in place of their own (as the wheel node applies
+    it at configure)."""
     from squeal_ros.params.paramfile import resolve
-    return build_model(resolve(args.params_file, args.param))
+    from squeal_ros.params.vehicle import vehicle_values
+    values = resolve(args.params_file, args.param)
+    return {**values, **vehicle_values(wheel_params_of(args))}
+
+
+def wheel_params_of(args) -> dict:
+    """The wheel node's own parameters (group ``wheel``: the stream's settings, the
+    vehicle file) of ``args.params_file`` and ``args.param``."""
+    from squeal_ros.params.paramfile import resolve
+    return resolve(args.params_file, args.param, group='wheel')
+
+
+def model_of(args):
+    """The validated model of ``args.params_file`` and ``args.param`` (:func:`params_of`)."""
+    from squeal_ros.model.system import build_model
+    return build_model(params_of(args))
 
 
 def block_duration(args) -> float:
     """The wheel's block duration [s] in ``args``' params (a route's hold time)."""
-    from squeal_ros.params.paramfile import resolve
-    return float(resolve(args.params_file, args.param).get('block_duration', 0.01))
+    return float(wheel_params_of(args)['block_duration'])
 
 
 def warn(text: str) -> None:

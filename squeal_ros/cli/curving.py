@@ -8,7 +8,7 @@ import numpy as np
 
 from squeal_ros.params import ParameterError
 
-from .common import add_param_args
+from .common import add_param_args, params_of
 
 
 def add_parser(subparsers) -> None:
@@ -22,8 +22,7 @@ def run(args) -> int:
     from squeal_ros.model.curving import operating_point
     from squeal_ros.model.system import build_model
     from squeal_ros.params import defaults, validate
-    from squeal_ros.params.paramfile import resolve
-    values = {**defaults('model'), **validate(resolve(args.params_file, args.param))}
+    values = {**defaults('model'), **validate(params_of(args))}
     op = operating_point(values)
     if op is None:
         raise ParameterError('operation.mode', "is 'none' (V given directly); allowed: curve "

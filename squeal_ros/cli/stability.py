@@ -68,13 +68,21 @@ def run(args) -> int:
     warn_law_range(model)          # operation.* may give a V the law is not meant for
     if args.map:
         return _cmd_stability_map(args, model)
+    try:
+        found = margins(model, method=args.method)
+    except RuntimeError as err:          # the slope overdamps a mode: no mode to report
+        raise ValueError(f'stability: at the operating point v* = {operating_point(model):.4g}'
+                         f' m/s the friction slope dF/dv = {effective_slope(model):.6g} N s/m '
+                         f'overdamps a mode ({err}); allowed: an operating point where every '
+                         'mode rings (crabbing_speed, friction.rolling_speed or operation.*)'
+                         ) from None
     rows = [{'m': r.stability.m, 'n': r.stability.n, 'frequency_hz': r.stability.frequency_hz,
              'growth_rate_per_s': r.stability.growth_rate_per_s,
              'critical_gamma_n_s_per_m': r.critical_gamma,
              'critical_loss_factor': r.critical_loss_factor,
              'critical_slope_n_s_per_m': r.critical_slope,
              'stable_up_to_slope_n_s_per_m': r.stable_up_to}
-            for r in margins(model, method=args.method)]
+            for r in found]
     if model.modes.family is not None:      # FE wheel: n is the rank within m
         for j, r in enumerate(rows):
             r['mode'] = model.modes.name(j)

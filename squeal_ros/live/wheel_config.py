@@ -12,7 +12,6 @@ from typing import Any
 
 from squeal_ros.model.system import Model, build_model
 from squeal_ros.params import SPEC_BY_NAME, ParameterError, Spec
-from squeal_ros.params.vehicle import vehicle_file_params
 from .wheel_core import warm_up
 
 GROUPS = ('model', 'wheel')
@@ -54,23 +53,6 @@ def configure_model(values: dict[str, Any]) -> Model:
     if round(values['block_duration'] / model.time_step) < 1:
         raise ParameterError('block_duration', 'shorter than one time step')
     return model
-
-
-def vehicle_values(values: dict[str, Any]) -> dict[str, Any]:
-    """The parameters the wheel's ``vehicle.file`` sets ({} when it is '').
-
-    Raises
-    ------
-    ParameterError
-        Naming ``vehicle.file`` and the bad entry of the file (one line).
-    """
-    path = values.get('vehicle.file', '')
-    if not path:
-        return {}
-    try:
-        return vehicle_file_params(path)
-    except ParameterError as err:
-        raise ParameterError('vehicle.file', f'{err.name}: {err.reason}') from None
 
 
 def coerce_updates(raw: dict[str, Any]) -> dict[str, Any]:

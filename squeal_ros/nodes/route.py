@@ -66,7 +66,7 @@ from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
-from squeal_ros.live.wheel_config import vehicle_values
+from squeal_ros.params.vehicle import vehicle_values
 from squeal_ros.model.law_validity import law_validity_note
 from squeal_ros.model.route import ROLLING_LAWS, load_route
 from squeal_ros.model.system import build_model

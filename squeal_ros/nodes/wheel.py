@@ -33,8 +33,7 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import Float64, Float64MultiArray
 
 from squeal_ros.live.wheel_config import (GROUPS, LAW_GROUPS, check_change, coerce_updates,
-                                          configure_model, node_specs, vehicle_values,
-                                          wheel_values)
+                                          configure_model, node_specs, wheel_values)
 from squeal_ros.live.wheel_core import (CATCHUP_LIMIT, FLOOD_PER_BLOCK, HELD_TOPICS,  # noqa: F401
                                         KINDS, WheelCore, warm_up)
 from squeal_ros.live.pacing_thread import PacingThread
@@ -42,6 +41,7 @@ from squeal_ros.model.law_validity import law_validity_note
 from squeal_ros.model.margins import describe
 from squeal_ros.model.system import Model
 from squeal_ros.params import SPEC_BY_NAME, ParameterError
+from squeal_ros.params.vehicle import vehicle_values
 from .blocks import BlockError, read_block
 from .entry import spin_node
 from .mirror import ParameterMirror

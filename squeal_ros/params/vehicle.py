@@ -267,3 +267,20 @@ def vehicle_file_params(path: str) -> dict[str, Any]:
     wheel node's ``vehicle.file`` applies at configure."""
     vehicle = load_vehicle(path)
     return {k: vehicle.params[k] for k in vehicle.own}
+
+
+def vehicle_values(values: dict[str, Any]) -> dict[str, Any]:
+    """The parameters the ``vehicle.file`` of ``values`` sets ({} when it is '').
+
+    Raises
+    ------
+    ParameterError
+        Naming ``vehicle.file`` and the bad entry of the file (one line).
+    """
+    path = values.get('vehicle.file', '')
+    if not path:
+        return {}
+    try:
+        return vehicle_file_params(path)
+    except ParameterError as err:
+        raise ParameterError('vehicle.file', f'{err.name}: {err.reason}') from None
