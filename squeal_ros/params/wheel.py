@@ -37,7 +37,8 @@ WHEEL_SPECS = (
     Spec('vehicle.file', STRING, '', '',
          'Vehicle file (config/vehicles/, docs/railway.md): at configure, the parameters it '
          'sets (wheel, load, contact, polach law, bogie, receiver, its parameters:) replace '
-         "the wheel's (in the squeal commands too); '' = none. The operating point (V, U, s_x) comes from crabbing_speed, "
+         "the wheel's (in the squeal commands too); '' = none. The operating point "
+         '(V, U, s_x) comes from crabbing_speed, '
          'friction.* or a route node.', read_only=True, group='wheel'),
     Spec('diagnostics_period', DOUBLE, 1.0, 's',
          'Steady-clock period of /diagnostics messages.', low=0.05, high=60.0,
