@@ -55,11 +55,25 @@ def pytest_collection_finish(session):
 
 
 def pytest_collection_modifyitems(items):
-    """The system tier (processes: the CLI end to end, colcon, Ctrl-C, DDS kill) is slow."""
+    """The system tier (processes: the CLI end to end, colcon, Ctrl-C, DDS kill) is slow.
+
+    Under pytest-xdist the ros tier's tests, which mostly wait on the nodes' real time,
+    are spread evenly among the unit tier's, which compute: so that one worker computes
+    while the other waits, rather than both waiting at the end.
+    """
     system = os.path.join(ROOT, 'test', 'system') + os.sep
     for item in items:
         if str(item.path).startswith(system):
             item.add_marker(pytest.mark.slow)
+    if os.environ.get('PYTEST_XDIST_WORKER'):
+        ros = os.path.join(ROOT, 'test', 'ros') + os.sep
+        waiting = [i for i in items if str(i.path).startswith(ros)]
+        others = [i for i in items if not str(i.path).startswith(ros)]
+        if waiting and others:
+            step = len(others) / len(waiting)
+            keyed = [(float(k), item) for k, item in enumerate(others)]
+            keyed += [((k + 0.5) * step, item) for k, item in enumerate(waiting)]
+            items[:] = [item for _, item in sorted(keyed, key=lambda pair: pair[0])]
 
 
 def next_domain_id() -> int:
