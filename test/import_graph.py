@@ -6,7 +6,7 @@ too (an AST walk), relative imports resolved, and so do a package's lazy re-expo
 the deepest squeal_ros module named.
 
 ``python test/import_graph.py`` rewrites the diagram of ``docs/architecture.md``
-(also ``make architecture``); ``test/test_architecture.py`` checks it is current.
+(also ``make architecture``); ``test/unit/test_architecture.py`` checks it is current.
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Run a wheel and a controller in-process until a given simulation time.
 
-The test harness of closed loops (``test/test_controller.py``,
+The test harness of closed loops (``test/ros/test_controller.py``,
 ``benchmarks/bench_active_latency.py``):
 ``run_closed_loop(context, 0.3, wheel=[...], controller=[...])`` returns the
 contact velocity stream and the wheel's problem counts.

@@ -5,7 +5,7 @@
 * ``_generated/api-PACKAGE.rst``: one autodoc entry per public name of a subpackage.
 
 The public names of a subpackage are its ``__all__`` or, without one, the classes and
-functions its ``__init__`` imports; ``test/test_docs.py`` fails when one of them has no
+functions its ``__init__`` imports; ``test/unit/test_docs.py`` fails when one of them has no
 docstring.
 """
 import importlib

@@ -4,7 +4,7 @@ rclpy's own handler (installed by ``rclpy.init``) shuts the context down at once
 under callbacks that are still running ("Failed to publish: publisher's context is
 invalid"), and the KeyboardInterrupt of Python's default handler can land inside
 rclpy's C++ message conversion, which turns it into "RuntimeError: Unable to
-convert call argument".  Both gave tracebacks at random (test_ctrl_c.py).
+convert call argument".  Both gave tracebacks at random (test/system/test_ctrl_c.py).
 
 So the nodes init rclpy without its handlers and take the signals here: a signal
 only sets :func:`stop_requested` and ends the spin loop (:func:`spin_until_stopped`).
