@@ -190,7 +190,7 @@ class SquealDetector:
         self._last_t: float | None = None
 
     def update(self, t: float, prominence_db: float, level_db: float,
-               level_change_db: float = math.nan) -> bool:
+               level_change_db: float = math.nan, decays: bool | None = None) -> bool:
         """Feed one analysis frame; return whether the wheel is squealing after it.
 
         Parameters
@@ -204,6 +204,10 @@ class SquealDetector:
         level_change_db : float, optional
             Level of the frame's second half minus its first half [dB]
             (:attr:`FrameAnalysis.level_change_db`); NaN (default) = not judged.
+        decays : bool, optional
+            The caller's judgement of the frame's tone (:func:`tone_decays` with its
+            mode's growth rate); it replaces the ``max_decay_db`` test of
+            ``level_change_db`` when given.
         """
         t = float(t)
         if not math.isfinite(t):
@@ -212,8 +216,9 @@ class SquealDetector:
             raise ValueError(f't went backwards ({t:g} s after {self._last_t:g} s); '
                              'call reset() when the stream restarts')
         self._last_t = t
-        loud = level_db >= self.min_level_db and not decaying(level_change_db,
-                                                              self.max_decay_db)
+        if decays is None:
+            decays = decaying(level_change_db, self.max_decay_db)
+        loud = level_db >= self.min_level_db and not decays
         if self.squealing:
             toward_change = not (loud and prominence_db >= self.off_threshold_db)
             hold = self.off_hold_s

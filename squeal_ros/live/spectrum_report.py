@@ -38,23 +38,27 @@ class VelocityWindow:
 
 
 def velocity_window(frame, t_end: float, s: Settings, modes, detector: SquealDetector,
-                    fmax: float) -> VelocityWindow:
+                    fmax: float, judge=None) -> VelocityWindow:
     """What the node publishes for the analysed window ``frame``
     (:func:`~squeal_ros.analysis.analyze_frame`) ending at ``t_end``, up to ``fmax`` [Hz];
-    updates ``detector``."""
+    updates ``detector``.  ``judge`` (a :class:`~squeal_ros.live.wheel_judge.Judge`)
+    decides whether the tone rings down (its mode's growth rate, or the fixed 1 dB);
+    None: the detector's own ``max_decay_db`` test."""
     sel = (frame.f >= s.fmin) & (frame.f <= fmax)
     freq = frame.frequency_hz if frame.peak_psd > 0 else math.nan
     mode = None
     if math.isfinite(freq) and len(modes):
         mode = match_mode(freq, modes.frequency_hz, modes.labels, s.mode_tolerance)
     was = detector.squealing
+    decays = None if judge is None else judge.decays(
+        frame.level_change_db, mode, s.window_duration, detector.max_decay_db)
     try:
         squealing = detector.update(t_end, frame.prominence_db, frame.level_db,
-                                    frame.level_change_db)
+                                    frame.level_change_db, decays)
     except ValueError:                 # time went backwards: start afresh
         detector.reset()
         squealing = detector.update(t_end, frame.prominence_db, frame.level_db,
-                                    frame.level_change_db)
+                                    frame.level_change_db, decays)
     return VelocityWindow(
         frame, fmax, (frame.f[sel], floor_levels(spectrum_level_db(frame.psd[sel]))),
         (frame.bands.mid_hz, floor_levels(frame.bands.level_db)), float(freq),

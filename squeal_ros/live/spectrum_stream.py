@@ -84,10 +84,11 @@ FRAME_HISTORY = 2000
 
 
 def node_specs() -> list[Spec]:
-    """The specs the spectrum node declares: its own, the modal ones, diagnostics_period."""
-    modal = [s for s in SPEC_BY_NAME.values()
-             if s.group == 'model' and s.name.startswith(spectrum_params.MODAL_PREFIXES)]
-    return list(spectrum_params.SPECTRUM_SPECS) + modal + [SPEC_BY_NAME['diagnostics_period']]
+    """The specs the spectrum node declares: its own, every model-group one (the wheel's
+    model: modes and operating point), vehicle.file and diagnostics_period."""
+    model = [s for s in SPEC_BY_NAME.values() if s.group == 'model']
+    return list(spectrum_params.SPECTRUM_SPECS) + model + [SPEC_BY_NAME['vehicle.file'],
+                                                           SPEC_BY_NAME['diagnostics_period']]
 
 
 def modal_names() -> list[str]:
@@ -338,6 +339,8 @@ class Frame:
     squealing: bool
     mode: tuple[int, int] | None
     fmax_hz: float
+    #: level of the window's second half minus its first [dB] (the decay judged)
+    level_change_db: float = math.nan
 
 
 def floor_levels(levels: np.ndarray) -> np.ndarray:

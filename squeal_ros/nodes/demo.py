@@ -212,10 +212,11 @@ def run_demo(opts, context=None, files=()) -> dict:
         vehicle = bool(wheel.get_parameter('vehicle.file').value)
         if vehicle and not getattr(opts, 'route', None):     # its level is in dB(A)
             wheel.set_parameters([Parameter('publish_sound_pressure', value=True)])
-        spectrum = SpectrumNode(**kw)
-        # the wheel's own modal set names the tone (an FE wheel's modes are not in the
-        # spectrum node's own parameters)
-        spectrum.use_modes(wheel.model.modes, f'node {wheel.get_fully_qualified_name()}')
+        # the wheel's model names the tone and judges its decay (files and overrides went
+        # to the wheel): at once from the wheel, then through its parameters (a new V)
+        name = wheel.get_fully_qualified_name()
+        spectrum = SpectrumNode(parameter_overrides=[Parameter('wheel_node', value=name)], **kw)
+        spectrum.use_modes(wheel.model.modes, f'node {name}', wheel.model)
         nodes.append(spectrum)
         controller = ControllerNode(parameter_overrides=ctl_over, **kw)
         nodes.append(controller)

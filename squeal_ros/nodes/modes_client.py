@@ -1,15 +1,18 @@
 """The modal set of another node (the wheel), read through its parameter services.
 
-The spectrum node matches squeal peaks against the wheel's modes.  With
-``wheel_node`` set it reads the modal parameters (``disc.*``, ``modes.*``,
-``contact.*``, ``observers.*``) from that node: asynchronously (never blocking the
-stream), retried every second until it answers, and again whenever
-``/parameter_events`` shows one of them changed there.
+The spectrum node matches squeal peaks against the wheel's modes and judges a falling
+tone by their growth rates.  With ``wheel_node`` set it reads the parameters that fix the
+wheel's model (every model-group one and ``vehicle.file``,
+:func:`~squeal_ros.live.wheel_judge.judged_names`) from that node: asynchronously
+(never blocking the stream), retried every second until it answers, and again whenever
+``/parameter_events`` shows one of them changed there (a new ``crabbing_speed`` too,
+which the wheel mirrors at most every 50 ms); one request is in flight at a time.
 """
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
 from rcl_interfaces.msg import ParameterEvent
 from rcl_interfaces.srv import GetParameters, ListParameters
@@ -17,10 +20,9 @@ from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import qos_profile_parameter_events
 
-from squeal_ros.model.system import ModalSet
 from squeal_ros.params import SPEC_BY_NAME, ParameterError
-from squeal_ros.params import spectrum as spectrum_params
-from squeal_ros.live.spectrum_stream import modal_names, modal_set_from
+from squeal_ros.live.spectrum_stream import modal_set_from
+from squeal_ros.live.wheel_judge import judged_names
 
 #: steady seconds after which an unanswered request is abandoned
 SERVICE_TIMEOUT = 5.0
@@ -34,9 +36,11 @@ class ModesFromNode:
     node : the node that owns the clients, subscription and timer.
     name : the other node's name, resolved like a service name (``wheel``,
         ``/bogie1/wheel_l``).
-    on_modes : called with (ModalSet, resolved node name) for every valid answer.
+    on_modes : called with (``build(values)``, resolved node name) for every valid answer.
     on_problem : called with (kind, detail[, log level]) for ``wheel_node.unavailable``
         and ``wheel_node.invalid``.
+    build : turns the fetched values (name -> coerced value) into what ``on_modes``
+        takes (default the modal set); an exception refuses the answer.
 
     Raises
     ------
@@ -44,9 +48,10 @@ class ModesFromNode:
         rclpy's error when ``name`` is not a valid node name.
     """
 
-    def __init__(self, node: Node, name: str, on_modes: Callable[[ModalSet, str], None],
-                 on_problem: Callable[..., None]):
+    def __init__(self, node: Node, name: str, on_modes: Callable[[Any, str], None],
+                 on_problem: Callable[..., None], build: Callable[[dict], Any] = modal_set_from):
         self._node = node
+        self._build = build
         self._on_modes = on_modes
         self._problem = on_problem
         self.node_name = node.resolve_service_name(
@@ -73,7 +78,7 @@ class ModesFromNode:
     def _on_parameter_event(self, msg: ParameterEvent) -> None:
         if msg.node != self.node_name:
             return
-        names = set(modal_names())
+        names = set(judged_names())
         if any(p.name in names for p in (*msg.new_parameters, *msg.changed_parameters,
                                          *msg.deleted_parameters)):
             self._gen += 1
@@ -83,8 +88,8 @@ class ModesFromNode:
     def _fetch_modes(self) -> None:
         """Ask the modes node which modal parameters it has (executor; never blocks).
 
-        Two asynchronous calls: ``list_parameters`` (prefixes disc, modes, contact,
-        observers), then ``get_parameters`` of those names (a node answers
+        Two asynchronous calls: ``list_parameters`` (all names), then
+        ``get_parameters`` of the judged names it lists (a node answers
         ``get_parameters`` with nothing when one name is not declared).
         """
         if not self._want:
@@ -104,8 +109,7 @@ class ModesFromNode:
                           'info')
             return
         gen = self._gen
-        prefixes = [p.rstrip('.') for p in spectrum_params.MODAL_PREFIXES]
-        self._future = lister.call_async(ListParameters.Request(prefixes=prefixes, depth=0))
+        self._future = lister.call_async(ListParameters.Request(prefixes=[], depth=0))
         self._future_at = time.monotonic()
         self._future.add_done_callback(lambda f: self._on_modes_listed(f, gen))
 
@@ -118,11 +122,11 @@ class ModesFromNode:
             self._future = None
             self._problem('wheel_node.unavailable', f'list_parameters failed: {err}')
             return
-        names = [n for n in modal_names() if n in listed]
+        names = [n for n in judged_names() if n in listed]
         if not names:
             self._future = None
             self._want = self._gen != gen
-            self._problem('wheel_node.invalid', f'{self.node_name} declares none of the modal '
+            self._problem('wheel_node.invalid', f'{self.node_name} declares none of the model '
                           'parameters (disc.*, modes.*, ...); keeping the current modal set')
             return
         self._future = self._clients[1].call_async(GetParameters.Request(names=names))
@@ -151,9 +155,9 @@ class ModesFromNode:
                 if not isinstance(py, (str, bool, int, float)):
                     py = list(py)
                 fetched[name] = SPEC_BY_NAME[name].coerce(py)
-            modes = modal_set_from(fetched)
+            built = self._build(fetched)
         except Exception as err:
             self._problem('wheel_node.invalid', f'modal parameters of {self.node_name} '
                           f'refused ({err}); keeping the current modal set')
             return
-        self._on_modes(modes, self.node_name)
+        self._on_modes(built, self.node_name)

@@ -33,6 +33,8 @@ from squeal_ros.live.spectrum_stream import (  # noqa: F401
 from squeal_ros.live.spectrum_report import (check_update, diagnostics, friction_rows,
                                              new_period, sound_level_a, stream_counts,
                                              velocity_window)
+from squeal_ros.live.wheel_judge import (Judge, change_lines, given_judge, judge_from,
+                                         judged_names, mode_text)
 from .entry import spin_node
 from .modes_client import ModesFromNode
 from .publisher_watch import PublisherWatch
@@ -83,15 +85,14 @@ class SpectrumNode(Node):
                 except Exception as err:
                     raise ParameterError('wheel_node', f'{self._values["wheel_node"]!r} is not '
                                          f'a valid node name ({err})') from None
-            modes = modal_set_from(self._values)
+            judge = judge_from(self._values)
         except ParameterError:
             super().destroy_node()
             raise
         self._lock = threading.Lock()
         self._settings = Settings.from_values(self._values)
         self._applied = self._settings
-        self._modes = modes
-        self._modes_source = 'own parameters'
+        self._judge, self._modes_source = judge, 'own parameters'
         self._streams = {name: StreamState(name, self._settings) for name in STREAMS}
         s = self._settings
         self._detector = SquealDetector(s.on_prominence, s.off_prominence, s.min_level,
@@ -136,8 +137,9 @@ class SpectrumNode(Node):
         self.get_logger().info(
             f'window {s.window_duration:g} s every {s.hop:g} s of stream time, Welch segments '
             f'{s.segment_duration:g} s ({s.welch_window}, overlap {s.segment_overlap:g}), '
-            f'{s.fmin:g}-{s.fmax:g} Hz; modes {self._mode_text()} ({self._modes_source}); '
-            f'blocks taken by {"a stream thread" if self._threaded else "the executor"}')
+            f'{s.fmin:g}-{s.fmax:g} Hz; modes {mode_text(judge.modes)} ({self._modes_source}); '
+            f'{judge.rule}; blocks taken by {"a stream" if self._threaded else "the executor"}'
+            f'{" thread" if self._threaded else ""}')
         if autostart:
             self.start()
 
@@ -173,7 +175,10 @@ class SpectrumNode(Node):
     def modes(self) -> ModalSet:
         """The modal set the peak is matched against."""
         with self._lock:
-            return self._modes
+            return self._judge.modes
+
+    judge = property(lambda self: self._judge, doc='The modes and growth rates a falling '
+                     'tone is judged by (:class:`~squeal_ros.live.wheel_judge.Judge`).')
 
     @property
     def modes_source(self) -> str:
@@ -197,10 +202,6 @@ class SpectrumNode(Node):
         with self._lock:
             return stream_counts(self._counts, self._streams)
 
-    def _mode_text(self) -> str:
-        return ', '.join(f'({m},{n}) {f:.0f} Hz' for (m, n), f in
-                         zip(self._modes.labels, self._modes.frequency_hz, strict=True))
-
     # ------------------------------------------------------------------ reporting
     def _report(self, kind: str, detail: str, level: str = 'warning') -> None:
         """Log one problem, at most once per LOG_THROTTLE s per kind (caller counts)."""
@@ -214,7 +215,7 @@ class SpectrumNode(Node):
     # ------------------------------------------------------------------ parameters
     def _accept(self, updates: dict[str, Any]) -> str | None:
         """Validate a parameter change (executor thread); hand it to the stream."""
-        reason, merged, modes = check_update(self._values, updates)
+        reason, merged, _ = check_update(self._values, updates)
         if reason:
             return reason
         if 'wheel_node' in updates and updates['wheel_node'] != self._values['wheel_node']:
@@ -225,12 +226,9 @@ class SpectrumNode(Node):
         self._values = merged
         with self._lock:
             self._settings = Settings.from_values(merged)
-            if modes is not None and not self._values['wheel_node']:
-                self._modes = modes
-                self._modes_source = 'own parameters'
-            if 'wheel_node' in updates and not updates['wheel_node']:
-                self._modes = modal_set_from(merged)
-                self._modes_source = 'own parameters'
+        if not merged['wheel_node'] and ('wheel_node' in updates
+                                         or any(k in updates for k in judged_names())):
+            self._use_judge(judge_from(merged, self._judge), 'own parameters')
         if 'diagnostics_period' in updates:
             self.destroy_timer(self._diag_timer)
             self._diag_timer = self.create_timer(merged['diagnostics_period'],
@@ -253,7 +251,8 @@ class SpectrumNode(Node):
     def _setup_modes_client(self, name: str) -> None:
         """Read the modal set from node ``name`` ('' = own parameters); raises if invalid."""
         client = None if not name else ModesFromNode(
-            self, name, lambda m, n: self.use_modes(m, f'node {n}'), self._on_modes_problem)
+            self, name, lambda j, n: self._use_judge(j, f'node {n}'), self._on_modes_problem,
+            lambda values: judge_from(values, self._judge))
         if self._mclient is not None:
             self._mclient.destroy()
         self._mclient = client
@@ -261,13 +260,15 @@ class SpectrumNode(Node):
             with self._lock:
                 self._modes_source = f'own parameters (waiting for {client.node_name})'
 
-    def use_modes(self, modes: ModalSet, source: str) -> None:
-        """Match peaks against ``modes`` (from ``source``, e.g. 'node /wheel') from now on."""
+    def use_modes(self, modes: ModalSet, source: str, model=None) -> None:
+        """Name tones by ``modes`` (from ``source``), their decay by ``model``'s δ (None: 1 dB)."""
+        self._use_judge(given_judge(modes, model), source)
+
+    def _use_judge(self, judge: Judge, source: str) -> None:
         with self._lock:
-            self._modes = modes
-            self._modes_source = source
-            text = self._mode_text()
-        self.get_logger().info(f'modal set from {source}: {text}')
+            old, self._judge, self._modes_source = self._judge, judge, source
+        for line in change_lines(old, judge, source):
+            self.get_logger().info(line)
 
     def _on_modes_problem(self, kind: str, detail: str, level: str = 'warning') -> None:
         with self._lock:
@@ -334,7 +335,7 @@ class SpectrumNode(Node):
                 st.skipped += 1
                 return
             st.last_analysis_wall = wall
-            job = (w.data(), w.dt, w.t_start, w.t_last, s, self._modes)
+            job = (w.data(), w.dt, w.t_start, w.t_last, s, self._judge)
         if name == 'contact_velocity':
             self._analyse_velocity(*job)
         elif name == 'sound_pressure':
@@ -343,20 +344,18 @@ class SpectrumNode(Node):
             self._analyse_friction(*job)
 
     # ------------------------------------------------------------------ analysis
-    def _fmax_for(self, f_top: float, s: Settings) -> float:
+    def _locked_fmax(self, f_top: float, s: Settings) -> float:
         """fmax clipped as analyze_frame clips it (the peak's band inside the spectrum)."""
         limit = f_top / 10 ** 0.1
-        if s.fmax > limit and self._fmax_note != (s.fmax, limit):
-            self._fmax_note = (s.fmax, limit)
-            self._count('fmax_clipped', f'fmax {s.fmax:g} Hz is above what the sample rate '
-                        f'allows; using {limit:.6g} Hz (Nyquist {f_top:.6g} Hz / 10^0.1)', 'info')
+        with self._lock:
+            if s.fmax > limit and self._fmax_note != (s.fmax, limit):
+                self._fmax_note = (s.fmax, limit)
+                self._count('fmax_clipped', f'fmax {s.fmax:g} Hz is above what the sample '
+                            f'rate allows; using {limit:.6g} Hz (Nyquist {f_top:.6g} Hz / '
+                            '10^0.1)', 'info')
         return min(s.fmax, limit)
 
-    def _locked_fmax(self, f_top: float, s: Settings) -> float:
-        with self._lock:
-            return self._fmax_for(f_top, s)
-
-    def _analyse_velocity(self, x, dt, t_start, t_end, s: Settings, modes: ModalSet) -> None:
+    def _analyse_velocity(self, x, dt, t_start, t_end, s: Settings, judge: Judge) -> None:
         c0 = time.perf_counter()
         fs = 1.0 / dt
         try:
@@ -369,7 +368,7 @@ class SpectrumNode(Node):
                             f'analysed: {err}')
             return
         fmax = self._locked_fmax(float(frame.f[-1]), s)
-        out = velocity_window(frame, t_end, s, modes, self._detector, fmax)
+        out = velocity_window(frame, t_end, s, judge.modes, self._detector, fmax, judge)
         freq, tone, mode, squealing = out.frequency_hz, out.tone_level_db, out.mode, out.squealing
         self._pub_spec.publish(make_rows(out.spectrum, 'bin'))
         self._pub_bands.publish(make_rows(out.bands, 'band'))
@@ -388,14 +387,15 @@ class SpectrumNode(Node):
         with self._lock:
             self._fmax_used = fmax
             self._frames.append(Frame(t_start, t_end, freq, tone, float(frame.level_db),
-                                      float(frame.prominence_db), bool(squealing), mode, fmax))
+                                      float(frame.prominence_db), bool(squealing), mode, fmax,
+                                      float(frame.level_change_db)))
             self._streams['contact_velocity'].analyses += 1
             p = self._period
             p['n'] += 1
             p['sum'] += elapsed
             p['max'] = max(p['max'], elapsed)
 
-    def _analyse_friction(self, x, dt, t_start, t_end, s: Settings, modes: ModalSet) -> None:
+    def _analyse_friction(self, x, dt, t_start, t_end, s: Settings, judge: Judge) -> None:
         c0 = time.perf_counter()
         try:
             rows = friction_rows(x, dt, s, lambda f_top: self._locked_fmax(f_top, s))
@@ -412,7 +412,7 @@ class SpectrumNode(Node):
             p['fn'] += 1
             p['fsum'] += elapsed
 
-    def _analyse_sound(self, x, dt, t_start, t_end, s: Settings, modes: ModalSet) -> None:
+    def _analyse_sound(self, x, dt, t_start, t_end, s: Settings, judge: Judge) -> None:
         """A-weighted level (IEC 61672-1) of the window's sound pressure, all frequencies."""
         try:
             level = sound_level_a(x, dt, s)
@@ -432,7 +432,7 @@ class SpectrumNode(Node):
         with self._lock:
             kind, message, values = diagnostics(
                 counts, self._period, self._streams, self._frames, self._detector.squealing,
-                self._fmax_used, self._modes_source, self._mode_text(), self._threaded)
+                self._fmax_used, self._modes_source, mode_text(self._judge.modes), self._threaded)
             self._period = new_period(counts)
             self._period['blocks'] = {name: self._streams[name].blocks for name in STREAMS}
         level = {'stale': DiagnosticStatus.STALE, 'warn': DiagnosticStatus.WARN,
