@@ -2,10 +2,11 @@
 
 Importing this module registers the specs with :func:`squeal_ros.params.register`,
 so params files and ``-p NAME:=VALUE`` may carry them (``spectrum:`` section or
-``/**``).  The spectrum node also declares the model parameters that fix the
-modal set (``disc.*``, ``modes.*``, ``contact.*``, ``observers.*``, see
-:data:`MODAL_PREFIXES`) and the wheel's ``diagnostics_period``, so one params
-file (``--params-file config/wheel.yaml``) gives both nodes the same modes.
+``/**``).  The spectrum node also declares every model parameter, the wheel's
+``vehicle.file`` and ``diagnostics_period``, so one params file (``--params-file
+config/wheel.yaml``) gives both nodes the same model: the modes and their growth rates
+(:mod:`squeal_ros.live.wheel_judge`); a change of those in :data:`MODAL_PREFIXES` is
+checked by building the modal set.
 
 Cross-parameter rules (checked by the node, refused with a one-line reason):
 

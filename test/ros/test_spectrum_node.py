@@ -503,7 +503,7 @@ def test_modal_set_from_the_wheel_parameter_service(ros_context, rig_factory):
     wheel.declare_parameter('modes.frequency_hz', [3650.0, 6000.0])
     wheel.declare_parameter('modes.loss_factor', [0.01])
     wheel.declare_parameter('modes.g_imag', [1e-6, 1e-6])
-    wheel.declare_parameter('friction.gamma', 15000.0)      # not modal: not read
+    wheel.declare_parameter('friction.gamma', 15000.0)      # read: the growth rates
     rig = None
     try:
         rig = rig_factory(wheel_node='fake_wheel', extra_nodes=[wheel])
