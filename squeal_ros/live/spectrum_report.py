@@ -20,6 +20,7 @@ from squeal_ros.analysis.weighting import a_weighted_level_db
 from squeal_ros.params import ParameterError
 from .spectrum_stream import INVALID_KINDS, OTHER_KINDS, RESET_KINDS, STREAMS, Settings, \
     check_settings, floor_levels, modal_names, modal_set_from
+from .wheel_judge import mode_text
 
 
 @dataclass(frozen=True)
@@ -130,9 +131,10 @@ def new_period(counts: dict[str, int]) -> dict[str, Any]:
 
 
 def diagnostics(counts: dict[str, int], period: dict[str, Any], streams: dict, frames,
-                squealing: bool, fmax_used: float, modes_source: str, mode_text: str,
+                squealing: bool, fmax_used: float, modes_source: str, judge,
                 threaded: bool) -> tuple[str, str, list[tuple[str, str]]]:
-    """('stale' | 'warn' | 'ok', message, key/value pairs) of one report period."""
+    """('stale' | 'warn' | 'ok', message, key/value pairs) of one report period;
+    ``judge`` the :class:`~squeal_ros.live.wheel_judge.Judge` in force."""
     now = time.monotonic()
     p = period
     wall = max(now - p['start'], 1e-9)
@@ -170,7 +172,8 @@ def diagnostics(counts: dict[str, int], period: dict[str, Any], streams: dict, f
         ('analysis CPU share [%]', f'{(p["sum"] + p["fsum"]) / wall * 100:.3g}'),
         ('fmax used [Hz]', f'{fmax_used:.6g}'),
         ('modal set', modes_source),
-        ('modes', mode_text),
+        ('modes', mode_text(judge.modes)),
+        ('decay judged by', judge.rule),
         ('block input', 'stream thread' if threaded else 'executor'),
     ]
     for name in STREAMS:

@@ -432,7 +432,7 @@ class SpectrumNode(Node):
         with self._lock:
             kind, message, values = diagnostics(
                 counts, self._period, self._streams, self._frames, self._detector.squealing,
-                self._fmax_used, self._modes_source, mode_text(self._judge.modes), self._threaded)
+                self._fmax_used, self._modes_source, self._judge, self._threaded)
             self._period = new_period(counts)
             self._period['blocks'] = {name: self._streams[name].blocks for name in STREAMS}
         level = {'stale': DiagnosticStatus.STALE, 'warn': DiagnosticStatus.WARN,

@@ -83,6 +83,9 @@ def test_a_fast_ring_down_at_gamma_2000_is_no_squeal(beside):
     frames = node.frames()
     assert any(f.level_db > 40 and f.prominence_db > 10 for f in frames), frames
     assert not any(f.squealing for f in frames) and not node.squealing
+    diag = {kv.key: kv.value for kv in node.diagnostics_status().values}
+    assert diag['modal set'] == 'node /wheel'
+    assert diag['decay judged by'].startswith("decay: each mode's ring-down")
 
 
 def test_fig8b_at_its_squealing_point_still_squeals(beside):
