@@ -1,14 +1,17 @@
 """The spectrum node judges a wheel's stream on the wheel's own model, fetched from the
 wheel (``wheel_node``): a stable mode's ring-down is no squeal even where it falls by less
 than the fixed 1 dB (the verdict of test/unit/test_ring_down_verdict.py), a limit cycle is,
-and an FE wheel's modes (a vehicle file) name the tone."""
+an FE wheel's modes (a vehicle file) name the tone, and a new V on the wheel's topic
+refreshes the growth rates."""
 import os
 
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from std_msgs.msg import Float64
 
 from squeal_ros import analysis as A
+from squeal_ros.live.wheel_judge import growth_rates, wheel_model
 from squeal_ros.model.stability import mode_stability
 from squeal_ros.nodes.spectrum import SpectrumNode
 
@@ -47,6 +50,7 @@ def beside(ros_context, harness):
         probe.wait(lambda: node.frames() and node.frames()[-1].t_end >= duration, 120,
                    f'{duration} s analysed')
         wheel.stop()
+        make.probe = probe
         return wheel, node
     yield make
     for node, spinner in made:
@@ -108,3 +112,22 @@ def test_an_fe_wheel_of_a_vehicle_file_names_its_1_1_mode(beside):
     assert last.mode == (1, 1) and node.squealing
     j = node.modes.labels.index((1, 1))
     assert last.frequency_hz == pytest.approx(node.modes.frequency_hz[j], rel=0.02)
+
+
+def test_a_new_crabbing_speed_on_the_wheel_s_topic_refreshes_the_growth_rates(beside):
+    """The tram's Polach law: the growth rates depend on V.  A V on the wheel's topic
+    reaches its crabbing_speed parameter, whose event makes the spectrum node re-read
+    the wheel and repeat the stability analysis on the same model."""
+    wheel, node = beside(0.1, None, **{'vehicle.file': TRAM, 'crabbing_speed': 0.29})
+    before = node.judge
+    assert before.model.crabbing_speed == pytest.approx(0.29)
+    wheel.start()
+    beside.probe.pub_V.publish(Float64(data=0.1))
+    beside.probe.wait(lambda: node.judge.model.crabbing_speed == pytest.approx(0.1), 30,
+                      'the growth rates at the new V')
+    wheel.stop()
+    after = node.judge
+    assert after.modes is before.modes                   # the model kept, V replaced
+    ref = growth_rates(wheel_model({'vehicle.file': TRAM, 'crabbing_speed': 0.1}))
+    assert after.rates == pytest.approx(ref, rel=1e-9)
+    assert after.growth((1, 1)) != pytest.approx(before.growth((1, 1)), rel=1e-3)
