@@ -20,6 +20,7 @@ from squeal_ros.analysis.weighting import a_weighted_level_db
 from squeal_ros.params import ParameterError
 from .spectrum_stream import INVALID_KINDS, OTHER_KINDS, RESET_KINDS, STREAMS, Settings, \
     check_settings, floor_levels, modal_names, modal_set_from
+from .wheel_judge import mode_text
 
 
 @dataclass(frozen=True)
@@ -38,23 +39,27 @@ class VelocityWindow:
 
 
 def velocity_window(frame, t_end: float, s: Settings, modes, detector: SquealDetector,
-                    fmax: float) -> VelocityWindow:
+                    fmax: float, judge=None) -> VelocityWindow:
     """What the node publishes for the analysed window ``frame``
     (:func:`~squeal_ros.analysis.analyze_frame`) ending at ``t_end``, up to ``fmax`` [Hz];
-    updates ``detector``."""
+    updates ``detector``.  ``judge`` (a :class:`~squeal_ros.live.wheel_judge.Judge`)
+    decides whether the tone rings down (its mode's growth rate, or the fixed 1 dB);
+    None: the detector's own ``max_decay_db`` test."""
     sel = (frame.f >= s.fmin) & (frame.f <= fmax)
     freq = frame.frequency_hz if frame.peak_psd > 0 else math.nan
     mode = None
     if math.isfinite(freq) and len(modes):
         mode = match_mode(freq, modes.frequency_hz, modes.labels, s.mode_tolerance)
     was = detector.squealing
+    decays = None if judge is None else judge.decays(
+        frame.level_change_db, mode, s.window_duration, detector.max_decay_db)
     try:
         squealing = detector.update(t_end, frame.prominence_db, frame.level_db,
-                                    frame.level_change_db)
+                                    frame.level_change_db, decays)
     except ValueError:                 # time went backwards: start afresh
         detector.reset()
         squealing = detector.update(t_end, frame.prominence_db, frame.level_db,
-                                    frame.level_change_db)
+                                    frame.level_change_db, decays)
     return VelocityWindow(
         frame, fmax, (frame.f[sel], floor_levels(spectrum_level_db(frame.psd[sel]))),
         (frame.bands.mid_hz, floor_levels(frame.bands.level_db)), float(freq),
@@ -126,9 +131,10 @@ def new_period(counts: dict[str, int]) -> dict[str, Any]:
 
 
 def diagnostics(counts: dict[str, int], period: dict[str, Any], streams: dict, frames,
-                squealing: bool, fmax_used: float, modes_source: str, mode_text: str,
+                squealing: bool, fmax_used: float, modes_source: str, judge,
                 threaded: bool) -> tuple[str, str, list[tuple[str, str]]]:
-    """('stale' | 'warn' | 'ok', message, key/value pairs) of one report period."""
+    """('stale' | 'warn' | 'ok', message, key/value pairs) of one report period;
+    ``judge`` the :class:`~squeal_ros.live.wheel_judge.Judge` in force."""
     now = time.monotonic()
     p = period
     wall = max(now - p['start'], 1e-9)
@@ -166,7 +172,8 @@ def diagnostics(counts: dict[str, int], period: dict[str, Any], streams: dict, f
         ('analysis CPU share [%]', f'{(p["sum"] + p["fsum"]) / wall * 100:.3g}'),
         ('fmax used [Hz]', f'{fmax_used:.6g}'),
         ('modal set', modes_source),
-        ('modes', mode_text),
+        ('modes', mode_text(judge.modes)),
+        ('decay judged by', judge.rule),
         ('block input', 'stream thread' if threaded else 'executor'),
     ]
     for name in STREAMS:
