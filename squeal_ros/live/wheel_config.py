@@ -35,6 +35,23 @@ def wheel_values(values: dict[str, Any]) -> dict[str, Any]:
     return {s.name: values[s.name] for s in node_specs() if s.group == 'wheel'}
 
 
+def wheel_model(values: dict[str, Any]) -> Model:
+    """The model of the model-group part of ``values``.
+
+    Raises
+    ------
+    ParameterError
+        The one-line reason no model can be built.
+    """
+    try:
+        return build_model(model_values(values))
+    except ParameterError:
+        raise
+    except Exception as e:  # e.g. a disc whose modes cannot be computed
+        raise ParameterError('model', f'cannot build the model: {type(e).__name__}: '
+                             f'{e}'.replace('\n', ' ')) from None
+
+
 def configure_model(values: dict[str, Any]) -> Model:
     """The model a configure builds from ``values``.
 
@@ -43,13 +60,7 @@ def configure_model(values: dict[str, Any]) -> Model:
     ParameterError
         The one-line reason the values cannot be streamed.
     """
-    try:
-        model = build_model(model_values(values))
-    except ParameterError:
-        raise
-    except Exception as e:  # e.g. a disc whose modes cannot be computed
-        raise ParameterError('model', f'cannot build the model: {type(e).__name__}: '
-                             f'{e}'.replace('\n', ' ')) from None
+    model = wheel_model(values)
     if round(values['block_duration'] / model.time_step) < 1:
         raise ParameterError('block_duration', 'shorter than one time step')
     return model

@@ -22,10 +22,11 @@ from typing import Any
 
 from squeal_ros.analysis.tonal import MAX_DECAY_DB, mode_index, tone_decays
 from squeal_ros.model.stability import mode_stability
-from squeal_ros.model.system import ModalSet, Model, build_model
+from squeal_ros.model.system import ModalSet, Model
 from squeal_ros.params import SPEC_BY_NAME, ParameterError, defaults
 from squeal_ros.params.vehicle import vehicle_values
 from .spectrum_stream import modal_set_from
+from .wheel_config import wheel_model as build_wheel_model
 
 #: the wheel's parameter besides the model group that changes its model
 VEHICLE_FILE = 'vehicle.file'
@@ -47,16 +48,8 @@ def wheel_model(values: dict[str, Any]) -> Model:
     ParameterError
         The one-line reason no model can be built.
     """
-    merged = {**{k: v for k, v in values.items()
-                 if k in SPEC_BY_NAME and SPEC_BY_NAME[k].group == 'model'},
-              **vehicle_values(values)}
-    try:
-        return build_model(merged)
-    except ParameterError:
-        raise
-    except Exception as err:  # e.g. a wheel whose modes cannot be computed
-        raise ParameterError('model', f'cannot build the model: {type(err).__name__}: '
-                             f'{err}'.replace('\n', ' ')) from None
+    known = {k: v for k, v in values.items() if k in SPEC_BY_NAME}
+    return build_wheel_model({**known, **vehicle_values(values)})
 
 
 def growth_rates(model: Model) -> tuple[float, ...] | None:
@@ -131,6 +124,11 @@ def judge_from(values: dict[str, Any], previous: Judge | None = None) -> Judge:
         except ParameterError as err:
             return Judge(modal_set_from(_with_vehicle(values)), None, None, f'no model: {err}',
                          dict(values))
+    return _judge_of(model, values)
+
+
+def _judge_of(model: Model, values: dict[str, Any]) -> Judge:
+    """The judge of ``model``'s modes and growth rates."""
     rates = growth_rates(model)
     note = '' if rates is not None else 'the stability analysis has no answer'
     return Judge(model.modes, rates, model, note, dict(values))
@@ -162,10 +160,7 @@ def given_judge(modes: ModalSet, model: Model | None = None) -> Judge:
     (its modes; None: the fixed 1 dB)."""
     if model is None:
         return Judge(modes, None, None, 'modes given without a model', {})
-    rates = growth_rates(model)
-    return Judge(model.modes, rates, model,
-                 '' if rates is not None else 'the stability analysis has no answer',
-                 dict(model.params))
+    return _judge_of(model, model.params)
 
 
 def change_lines(old: Judge | None, new: Judge, source: str) -> list[str]:
