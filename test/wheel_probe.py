@@ -39,8 +39,10 @@ class Probe:
         self.v, self.f, self.diag, self.clock = [], [], [], []
         self.on_block = on_block
         n = self.node
-        n.create_subscription(Float64MultiArray, 'contact_velocity', self._v, BLOCK_QOS)
-        n.create_subscription(Float64MultiArray, 'friction_force', self._f, BLOCK_QOS)
+        self.sub_v = n.create_subscription(Float64MultiArray, 'contact_velocity', self._v,
+                                           BLOCK_QOS)
+        self.sub_f = n.create_subscription(Float64MultiArray, 'friction_force', self._f,
+                                           BLOCK_QOS)
         n.create_subscription(DiagnosticArray, '/diagnostics', self._d, 10)
         n.create_subscription(Clock, '/clock', self._c, 10)
         self.pub_V = n.create_publisher(Float64, 'crabbing_speed', BLOCK_QOS)
@@ -77,10 +79,14 @@ class Probe:
         helpers.wait(predicate, timeout, what, period=0.01)
 
     def wait_matched(self, timeout=10.0):
-        """Until the wheel's outputs and the probe's inputs are connected both ways."""
+        """Until the wheel's outputs and the probe's inputs are connected both ways: each
+        publisher has matched its subscription and each subscription its publisher (a
+        reader not yet matched drops what a fast wheel sends first)."""
         w = self.wheel
         self.wait(lambda: w._pub_v.get_subscription_count() >= 1
                   and w._pub_f.get_subscription_count() >= 1
+                  and self.sub_v.get_publisher_count() >= 1
+                  and self.sub_f.get_publisher_count() >= 1
                   and self.pub_blk.get_subscription_count() >= 1
                   and self.pub_V.get_subscription_count() >= 1
                   and self.pub_u.get_subscription_count() >= 1, timeout, 'discovery')
