@@ -7,6 +7,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray
 
@@ -30,19 +31,26 @@ def sample_index(t):
 
 
 class Probe:
-    """The test's side: records what the wheel publishes, publishes its inputs."""
+    """The test's side: records what the wheel publishes, publishes its inputs.
 
-    def __init__(self, ctx, wheel, on_block=None):
+    ``block_depth`` (default: BLOCK_QOS's) is the history depth of the probe's two block
+    subscriptions.  A fast-mode wheel (real_time_factor 0) publishes about 2000 blocks a
+    second here, so a probe thread that waits 50 ms for the GIL finds KEEP_LAST 100
+    already overwritten; a test that needs every block asks for a deeper history.
+    """
+
+    def __init__(self, ctx, wheel, on_block=None, block_depth=None):
         self.wheel = wheel
         self.node = Node('probe', context=ctx)
         self.lock = threading.Lock()
         self.v, self.f, self.diag, self.clock = [], [], [], []
         self.on_block = on_block
         n = self.node
-        self.sub_v = n.create_subscription(Float64MultiArray, 'contact_velocity', self._v,
-                                           BLOCK_QOS)
-        self.sub_f = n.create_subscription(Float64MultiArray, 'friction_force', self._f,
-                                           BLOCK_QOS)
+        qos = BLOCK_QOS if block_depth is None else QoSProfile(
+            history=BLOCK_QOS.history, depth=block_depth, reliability=BLOCK_QOS.reliability,
+            durability=BLOCK_QOS.durability)
+        self.sub_v = n.create_subscription(Float64MultiArray, 'contact_velocity', self._v, qos)
+        self.sub_f = n.create_subscription(Float64MultiArray, 'friction_force', self._f, qos)
         n.create_subscription(DiagnosticArray, '/diagnostics', self._d, 10)
         n.create_subscription(Clock, '/clock', self._c, 10)
         self.pub_V = n.create_publisher(Float64, 'crabbing_speed', BLOCK_QOS)

@@ -89,7 +89,8 @@ def test_real_time_stream_is_continuous_at_the_configured_rate(harness):
 
 
 def test_fast_mode_equals_offline_run_bit_for_bit(harness):
-    wheel, probe = harness(autostart=False, real_time_factor=0.0)
+    # every block from the first: a history of 2 s of fast-mode blocks (test/wheel_probe.py)
+    wheel, probe = harness(autostart=False, real_time_factor=0.0, block_depth=4000)
     probe.wait_matched()
     t0 = time.monotonic()
     wheel.start()
@@ -98,7 +99,8 @@ def test_fast_mode_equals_offline_run_bit_for_bit(harness):
     sim_time = wheel.sample * DT
     wheel.stop()
     got = probe.blocks()
-    assert sample_index(got[0][1]) == 0
+    starts = [sample_index(t) for _, t, _, _ in got]
+    assert starts == [k * len(got[0][1]) for k in range(len(got))]   # from 0, none lost
     offline = Simulator(build_model({}))
     n_total = max(sample_index(t) + len(t) for _, t, _, _ in got)
     ref = offline.advance(n_total)
