@@ -29,14 +29,21 @@ line of length d + 1 and its write index, in place); V, u (per sample); ``out``
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
 from .friction import friction_force
+from .jit_cache import njit_cached, source_digest
 
-_friction_jit = numba.njit(cache=True)(friction_force)
+#: every source compiled into this module's and kernel_hold's jitted functions
+KERNEL_SOURCES = ('kernel.py', 'kernel_hold.py', 'friction.py', 'implicit.py', 'slots.py')
+#: their digest, after which the kernels' numba cache entries are named
+KERNEL_DIGEST = source_digest(Path(__file__).with_name(name) for name in KERNEL_SOURCES)
+_njit = njit_cached(KERNEL_DIGEST)
+
+_friction_jit = _njit(friction_force)
 
 
 class State(NamedTuple):
@@ -126,7 +133,7 @@ def _feedback_force(fb, y):
     return w
 
 
-_feedback_jit = numba.njit(cache=True)(_feedback_force)
+_feedback_jit = _njit(_feedback_force)
 
 
 def advance_reference(J, c, fr, fb, V, u, out, v_limit):
@@ -201,7 +208,7 @@ def bind_reference(J, c, fr, fb):
     return advance
 
 
-@numba.njit(cache=True)
+@_njit
 def _advance_jit(J_, c_, fr_, fb_, V, u, out_, v_limit):
     J, c, fr, fb, out = State(*J_), Modal(*c_), Friction(*fr_), Feedback(*fb_), Outputs(*out_)
     Jr, Ji = J.re, J.im

@@ -52,8 +52,9 @@ from . import implicit
 from .friction import LINEAR, STICK_SLIP, STICK_SLIP_P, friction_force, friction_slope
 from .implicit import solve_step
 from .slots import pack, slots
-from .kernel import (Feedback, Friction, Outputs, State, _feedback_force, _feedback_jit,
-                     _friction_jit)
+from .kernel import (KERNEL_DIGEST, Feedback, Friction, Outputs, State, _feedback_force,
+                     _feedback_jit, _friction_jit)
+from .jit_cache import njit_cached
 
 
 def _rebind(fn, **names):
@@ -63,11 +64,11 @@ def _rebind(fn, **names):
     return types.FunctionType(fn.__code__, glb, fn.__name__, fn.__defaults__, fn.__closure__)
 
 
-_slope_jit = numba.njit(cache=True)(friction_slope)
-_pick_jit = numba.njit(cache=True)(implicit._branch_pick)
-_general_jit = numba.njit(cache=True)(_rebind(implicit.solve_general,
-                                              friction_force=_friction_jit,
-                                              friction_slope=_slope_jit, _branch_pick=_pick_jit))
+_njit = njit_cached(KERNEL_DIGEST)
+_slope_jit = _njit(friction_slope)
+_pick_jit = _njit(implicit._branch_pick)
+_general_jit = _njit(_rebind(implicit.solve_general, friction_force=_friction_jit,
+                             friction_slope=_slope_jit, _branch_pick=_pick_jit))
 # the piecewise-linear path is short: inlined into the kernel (a call costs as much)
 _piecewise_jit = numba.njit(inline='always')(implicit.solve_piecewise)
 
@@ -259,7 +260,7 @@ def advance_hold_fast(J, c, b, fr, fb, h, V, u, out, v_limit):
     return bind_hold_fast(J, c, b, fr, fb)(h, V, u, out, v_limit)
 
 
-@numba.njit(cache=True)
+@_njit
 def _advance_hold_jit(J_, c_, b, fr_, fb_, h_, V, u, out_, v_limit):  # noqa: C901 - one jitted time-step loop, kept in one piece
     J, c, fr, fb = State(*J_), HoldModal(*c_), Friction(*fr_), Feedback(*fb_)
     h, out = History(*h_), Outputs(*out_)
