@@ -18,6 +18,12 @@ the largest of each over its blocks, so that it counts as a ring-down of a mode 
 that mode decays throughout it.  A tone that names no mode (or whose mode the analysis
 cannot pair) is judged by the slowest decay of the point when every eigenvalue decays:
 each component of the motion then falls at least that fast.
+
+A window in which the iteration diverged (a block's ``divergences``: |v| exceeded the
+velocity limit and the policy reset or stopped it) is no squeal, as in the verdict ("a
+blow-up is no squeal").  Consecutive windows that are tonal or diverged form one episode;
+an episode with a divergence in it is a blow-up (:attr:`SquealTimeline.blow_ups`), not a
+squeal interval, from its first window to its last.
 """
 from __future__ import annotations
 
@@ -43,7 +49,9 @@ class SquealInterval:
     """One stretch of consecutive squealing windows.
 
     ``start_s``/``end_s`` are the first window's start and the last window's end;
-    ``level_db`` (re 1e-9 m/s), ``frequency_hz`` and ``mode`` are the loudest window's.
+    ``level_db`` (re 1e-9 m/s), ``frequency_hz`` and ``mode`` are the loudest window's
+    (NaN, NaN and None for a blow-up); ``divergences``: how many times the iteration
+    diverged within (0 for squeal).
     """
     start_s: float
     end_s: float
@@ -51,12 +59,13 @@ class SquealInterval:
     frequency_hz: float
     mode: tuple[int, int] | None
     windows: int = 1
+    divergences: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         return {'start_s': self.start_s, 'end_s': self.end_s, 'level_db': self.level_db,
                 'frequency_hz': self.frequency_hz,
                 'mode': list(self.mode) if self.mode is not None else None,
-                'windows': self.windows}
+                'windows': self.windows, 'divergences': self.divergences}
 
 
 @dataclass
@@ -75,7 +84,8 @@ class SquealTimeline:
         analysis, no ring-down judged (prominence and level only).
     max_decay_db : the decay threshold of :func:`~squeal_ros.analysis.tonal.tone_decays`.
 
-    A trailing part shorter than a window is not judged.
+    ``intervals`` are the squeal intervals, ``blow_ups`` the episodes with a divergence
+    (see the module docstring).  A trailing part shorter than a window is not judged.
     """
     dt: float
     modes: Any = None
@@ -83,6 +93,7 @@ class SquealTimeline:
     growth_rates: Callable[[float], Sequence[float] | None] | None = None
     max_decay_db: float = MAX_DECAY_DB
     intervals: list[SquealInterval] = field(default_factory=list)
+    blow_ups: list[SquealInterval] = field(default_factory=list)
     judged: int = 0
 
     def __post_init__(self):
@@ -91,13 +102,16 @@ class SquealTimeline:
         self._n = int(round(self.window / self.dt))
         self._buf = np.empty(self._n)
         self._fill = 0
-        self._open = False          # the last judged window squealed
+        self._open: str | None = None   # the episode the last window ended in: 'squeal',
+        #                                 'blow_up' or None (a quiet window)
+        self._divergences: list[int] = []   # sample indices not yet judged
         self._rates: np.ndarray | None = None    # largest δ per mode over the window
         self._largest: float | None = None        # largest δ of any eigenvalue
         self._unpaired = self._unbounded = False  # a block of the window had no answer
 
     def append(self, block) -> None:
         x = np.asarray(block.velocity, dtype=float)
+        self._divergences.extend(getattr(block, 'divergences', ()))
         point = (None, None)
         if self.growth_rates is not None and x.size:
             point = self.growth_rates(float(np.asarray(block.t)[0]))
@@ -140,12 +154,18 @@ class SquealTimeline:
         start = self.judged * self._n * self.dt
         end = start + self._n * self.dt
         self.judged += 1
+        k_end = self.judged * self._n
+        diverged = sum(1 for k in self._divergences if k < k_end)
+        if diverged:
+            self._divergences = [k for k in self._divergences if k >= k_end]
+            self._blow_up(start, end, diverged)
+            return
         # a window can squeal only if its level reaches MIN_LEVEL_DB; the Welch estimate
         # of that level exceeds the plain mean square by at most the Hann window's 4.3 dB
         # (a burst at a segment's centre), so 10 dB below it no spectrum is needed
         power = float(np.dot(self._buf, self._buf)) / self._n
         if not power >= V_REF ** 2 * 10 ** ((MIN_LEVEL_DB - SCREEN_MARGIN_DB) / 10):
-            self._open = False
+            self._open = None
             return
         frame = analyze_frame(self._buf, 1.0 / self.dt)
         squeal = (frame.prominence_db >= PROMINENCE_THRESHOLD_DB
@@ -158,9 +178,11 @@ class SquealTimeline:
             squeal = not tone_decays(frame.level_change_db, self._growth(mode),
                                      self.window, self.max_decay_db)
         if not squeal:
-            self._open = False
+            self._open = None
             return
-        if self._open:
+        if self._open == 'blow_up':           # a tonal window of a blow-up episode
+            self._blow_up(start, end, 0)
+        elif self._open == 'squeal':
             iv = self.intervals[-1]
             iv.end_s = end
             iv.windows += 1
@@ -169,4 +191,20 @@ class SquealTimeline:
         else:
             self.intervals.append(SquealInterval(start, end, frame.level_db,
                                                  frame.frequency_hz, mode))
-        self._open = True
+            self._open = 'squeal'
+
+    def _blow_up(self, start: float, end: float, divergences: int) -> None:
+        """Window [start, end) in a blow-up episode: the open squeal interval joins it."""
+        if self._open == 'squeal':
+            iv = self.intervals.pop()
+            self.blow_ups.append(SquealInterval(iv.start_s, end, math.nan, math.nan, None,
+                                                iv.windows + 1, divergences))
+        elif self._open == 'blow_up':
+            iv = self.blow_ups[-1]
+            iv.end_s = end
+            iv.windows += 1
+            iv.divergences += divergences
+        else:
+            self.blow_ups.append(SquealInterval(start, end, math.nan, math.nan, None, 1,
+                                                divergences))
+        self._open = 'blow_up'

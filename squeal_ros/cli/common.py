@@ -84,7 +84,7 @@ def print_summary(summary: dict, as_json: bool) -> None:
         print(json.dumps(finite_or_none(summary), indent=2, default=jsonable))
         return
     for key, value in summary.items():
-        if key == 'route_squeal':
+        if key in ('route_squeal', 'route_blow_ups'):
             print(f'{key:>24}: ' + ('none' if not value else f'{len(value)} interval(s)'))
             for iv in value:
                 print(_interval_line(iv))
@@ -104,7 +104,10 @@ def _interval_line(iv: dict) -> str:
                  f'{radius}, ')
     else:                               # the rig
         where = f'psi <= {iv["max_angle_of_attack_rad"] * 1e3:.4g} mrad, '
+    head = (f'{"":>26}{iv["start_s"]:.3f}-{iv["end_s"]:.3f} s {where}'
+            f'V <= {iv["max_crabbing_speed_m_per_s"]:.3g} m/s: ')
+    if iv.get('divergences'):
+        return head + f'{iv["divergences"]} divergence(s), a blow-up: no squeal'
     mode = '({},{})'.format(*map(int, iv['mode'])) if iv['mode'] else 'no mode'
-    return (f'{"":>26}{iv["start_s"]:.3f}-{iv["end_s"]:.3f} s {where}'
-            f'V <= {iv["max_crabbing_speed_m_per_s"]:.3g} m/s: {mode} '
-            f'{iv["frequency_hz"]:.1f} Hz, {iv["level_db"]:.1f} dB')
+    return head + f'{mode} {iv["frequency_hz"]:.1f} Hz, {iv["level_db"]:.1f} dB'
+

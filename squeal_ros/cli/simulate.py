@@ -105,7 +105,7 @@ def run(args) -> int:
     from squeal_ros.analysis.stream import MIN_SAMPLES
     from squeal_ros.analysis.verdict import silence
     from squeal_ros.io.progress import Progress
-    from squeal_ros.runs.pipeline import route_chunk, route_model, route_squeal, simulate_run
+    from squeal_ros.runs.pipeline import route_chunk, route_model, route_summary, simulate_run
     route = None
     if getattr(args, 'route', None):
         from squeal_ros.model.route import load_route
@@ -144,7 +144,7 @@ def run(args) -> int:
                                  'a squeal')
     summary = silence(summary)
     if run_.timeline is not None:
-        summary['route_squeal'] = route_squeal(route, run_.timeline)
+        summary.update(route_summary(route, run_.timeline))
     if wav is not None and full_scale is not None:
         lsb = full_scale / 32768.0           # one step of 16-bit PCM
         if wav.peak > full_scale:

@@ -342,9 +342,23 @@ def route_squeal(route: Any, timeline: Any) -> list[dict]:
     """The squeal intervals of a route run with where they lie on the route: position at
     start and end and the smallest radius (track routes), the largest angle of attack
     and V within."""
+    return _on_route(route, timeline.intervals)
+
+
+def route_summary(route: Any, timeline: Any) -> dict[str, list[dict]]:
+    """A route run's summary entries: ``route_squeal`` (:func:`route_squeal`), and
+    ``route_blow_ups`` when the iteration diverged on the route (the timeline's episodes
+    with a divergence, no squeal, placed on the route as the squeal intervals are)."""
+    out = {'route_squeal': route_squeal(route, timeline)}
+    if timeline.blow_ups:
+        out['route_blow_ups'] = _on_route(route, timeline.blow_ups)
+    return out
+
+
+def _on_route(route: Any, intervals: list) -> list[dict]:
     import numpy as np
     out = []
-    for iv in timeline.intervals:
+    for iv in intervals:
         st = route.states(np.linspace(iv.start_s, iv.end_s, 201))
         row = iv.as_dict()
         if route.kind == 'track':

@@ -6,6 +6,7 @@ The tram example vehicle on config/route_tram_curve.yaml: 0.48-2.4 s in the R = 
 2.64 s), where every eigenvalue decays and the wheel rings down from 113 dB re 1e-9 m/s,
 by 46 dB/s: prominent and loud for over a second, and no squeal.
 """
+import json
 import os
 
 import numpy as np
@@ -24,6 +25,7 @@ from squeal_ros.runs.pipeline import (
 )
 
 from conftest import ROOT
+from helpers import run_cli
 
 TRAM = os.path.join(ROOT, 'config', 'vehicles', 'tram_example.yaml')
 ROUTE = os.path.join(ROOT, 'config', 'route_tram_curve.yaml')
@@ -87,3 +89,16 @@ def test_simulate_run_under_a_route_reports_the_judged_timeline(tram, timelines)
     assert row['max_crabbing_speed_m_per_s'] == pytest.approx(
         route.state(1.0).crabbing_speed)
     assert all(np.isfinite(r['end_position_m']) and r['end_position_m'] <= 11.3 for r in rows)
+
+
+def test_a_route_run_that_diverges_reports_blow_ups_and_no_squeal(capsys):
+    """The lab disc under the tram's route diverges: its tonal stretch is a blow-up."""
+    code, out, _ = run_cli(capsys, 'simulate', '--route', ROUTE, '--duration', '0.8',
+                           '--json')
+    doc = json.loads(out)
+    assert code == 0 and doc['status'] == 'diverged' and doc['divergences'] > 0
+    assert doc['route_squeal'] == []
+    assert sum(iv['divergences'] for iv in doc['route_blow_ups']) == doc['divergences']
+    assert all(iv['mode'] is None for iv in doc['route_blow_ups'])
+    code, out, _ = run_cli(capsys, 'simulate', '--route', ROUTE, '--duration', '0.8')
+    assert 'route_squeal: none' in out and 'a blow-up: no squeal' in out

@@ -80,3 +80,23 @@ def test_the_level_screen_changes_no_verdict(monkeypatch):
     _feed(full, v, [])
     assert [i.as_dict() for i in screened.intervals] == [i.as_dict() for i in full.intervals]
     assert len(full.intervals) >= 2
+
+
+def test_tonal_windows_with_a_divergence_are_a_blow_up_not_squeal():
+    """A tonal episode in which the iteration diverged is a blow-up from its first window
+    to its last; a squeal interval apart from it (a quiet window between) stays one."""
+    _, a = _signal(duration=1.0, on=(0.1, 0.3))
+    _, b = _signal(duration=1.0, on=(0.5, 0.8), f=3000.0)
+    k_div = [int(round(0.62 / DT)), int(round(0.63 / DT)), int(round(0.71 / DT))]
+    tl = SquealTimeline(DT)
+    k = 0
+    for n in (3000, 50000, 7000, 40000):      # the divergences arrive with their blocks
+        tl.append(SimpleNamespace(velocity=(a + b)[k:k + n],
+                                  divergences=[d for d in k_div if k <= d < k + n]))
+        k += n
+    assert [(round(i.start_s, 6), round(i.end_s, 6)) for i in tl.intervals] == [(0.1, 0.3)]
+    (blow_up,) = tl.blow_ups
+    assert (round(blow_up.start_s, 6), round(blow_up.end_s, 6)) == (0.5, 0.8)
+    assert blow_up.divergences == 3 and blow_up.windows == 6
+    assert blow_up.mode is None and np.isnan(blow_up.level_db)
+    assert tl.intervals[0].divergences == 0
