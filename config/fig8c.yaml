@@ -19,7 +19,7 @@
       poisson_ratio: 0.3
     modes:
       source: disc         # computed from the disc (Appendix A); see table1_modes.yaml
-      normalisation: paper # Table 1's scale of g_mn (see README)
+      normalisation: paper # Table 1's scale of g_mn (see docs/model.md)
       m: [0, 1, 2, 3, 4]
       n: [1, 1, 1, 1, 1]
       loss_factor: [0.07, 0.07, 0.02, 0.002, 0.07]   # Table 2, Figures 7(c), 8(c)

@@ -8,7 +8,7 @@
 # the paper's V = 50 um/s.  With the default (continuous) stick/slip law the rest
 # state lies in the stick band while V < F0/|Gamma| = 1.069 N / 1e5 N s/m = 10.7 um/s,
 # i.e. alpha < 5.35e-5 rad: the disc squeals above that angle and falls quiet below it
-# (predicted crossings t = 0.178 s and 1.822 s; measured, README "Routes": above 60 dB
+# (predicted crossings t = 0.178 s and 1.822 s; measured, docs/operation.md, Routes: above 60 dB
 # re 1e-9 m/s from 0.20 s to 1.81 s, up to 92.8 dB at alpha = 3e-4 rad).
 route:
   parameters:

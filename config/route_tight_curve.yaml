@@ -8,7 +8,7 @@
 # which gives V = 1 mm/s * sin(atan(0.025/0.5)) = 49.9 um/s in the curve.  These are
 # example inputs chosen for that V, not vehicle or track data.
 #
-# Measured (README "Routes"): at rest on the straight (V = 0); squeal of mode (3,1) at
+# Measured (docs/operation.md, Routes): at rest on the straight (V = 0); squeal of mode (3,1) at
 # 6460 Hz, 90.8 dB re 1e-9 m/s, from t = 0.23 s in the entry transition (the rest state
 # turns unstable once V > F0/|Gamma| = 10.7 um/s, here at t = 0.221 s) to t = 0.78 s
 # in the exit transition (V falls below 10.7 um/s at t = 0.779 s); quiet after.

@@ -66,8 +66,8 @@ def _measure_line(m: dict) -> str:
             return f'friction set:      none (tried: {tried})'
         return f'friction set:      {", ".join(value)} (checked: {_check(m["check"])})'
     if value == 'none':
-        return f'wheel loss factor: none up to eta = {m["searched"][1]:g}'
-    return (f'wheel loss factor: eta above {value:.3g}, every mode (checked at '
+        return f'wheel loss factor: none up to eta (damping ratio) = {m["searched"][1]:g}'
+    return (f'wheel loss factor: eta (damping ratio) above {value:.3g}, every mode (checked at '
             f'{m["applied"]:.3g}: {_check(m["check"])})')
 
 

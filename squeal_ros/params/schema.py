@@ -196,8 +196,9 @@ SPECS: tuple[Spec, ...] = (
     Spec('modes.n', INT_ARRAY, [1, 1, 1, 1, 1], '',
          'Nodal-circle number n (1 = fundamental) of each mode.', low=1, high=20),
     Spec('modes.loss_factor', DOUBLE_ARRAY, [0.07, 0.07, 0.07, 0.004, 0.02], '',
-         'Modal loss factor eta_mn of each mode, psi_mn = 2 pi f_mn (1 - i eta_mn); one value '
-         'applies to all modes.', low=0.0, high=1.0, high_open=True),
+         "Modal loss factor eta_mn of each mode (the paper's name), psi_mn = 2 pi f_mn "
+         '(1 - i eta_mn): eta_mn is the damping ratio, half the loss factor of structural '
+         'dynamics; one value applies to all modes.', low=0.0, high=1.0, high_open=True),
     Spec('modes.normalisation', STRING, 'paper', '',
          "Scale of g_mn for modes.source 'disc': 'paper' = Table 1's scale (point-force residue "
          "times a^2, see docs/model.md); 'point_mobility' = physical point-force residue in "
