@@ -41,7 +41,7 @@ def _mode(m: dict | None) -> str:
 
 
 def _check(c: dict) -> str:
-    return 'quiet' if c.get('quiet') else 'NOT quiet'
+    return 'quiet' if c.get('quiet') else 'NOT quiet: the measure is not confirmed'
 
 
 def _measure_line(m: dict) -> str:

@@ -180,3 +180,12 @@ def test_flange_contact_and_small_angle_are_warned(tmp_path):
     tight = assess(load_vehicle(TRAM), 10.0, U15, measures=False)      # psi = 178 mrad
     assert any('small-angle range of creep theory' in w for w in tight['warnings'])
     assert not any('flange' in w for w in tight['warnings'])
+
+
+def test_a_measure_whose_checking_run_is_not_quiet_says_it_is_not_confirmed():
+    from squeal_ros.cli.assess import _measure_line
+    m = {'measure': 'speed', 'unit': 'm/s', 'searched': [1 / 3.6, 80 / 3.6],
+         'value': [[54 / 3.6, 80 / 3.6]], 'applied': 67 / 3.6}
+    assert _measure_line({**m, 'check': {'quiet': True}}).endswith('checked at 67 km/h: quiet)')
+    line = _measure_line({**m, 'check': {'quiet': False}})
+    assert 'NOT quiet: the measure is not confirmed' in line
