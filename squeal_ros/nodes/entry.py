@@ -34,6 +34,10 @@ NODE_GROUPS = {'wheel': ('model', 'wheel'), 'spectrum': ('spectrum',),
                'route': ('route',), 'view': ('view',)}
 
 
+#: the nodes that read config/wheel.yaml's parameters (the others warn that it sets none)
+WHEEL_FILE_NODES = ('wheel', 'spectrum', 'demo')
+
+
 class StartError(Exception):
     """The command line cannot start the node: ``str`` is the one line to print."""
 
@@ -46,10 +50,11 @@ def _program(argv: Sequence[str], label: str) -> str:
 def help_text(label: str, summary: str, extra: Iterable[tuple[str, str, str]] = ()) -> str:
     """``--help`` of a node: usage, what it does, its parameters (from the schema)."""
     groups = NODE_GROUPS.get(label, ())
+    example = 'config/wheel.yaml' if label in WHEEL_FILE_NODES else 'FILE.yaml'
     lines = [f'usage: squeal {label} [--help] [--ros-args [--params-file F]... '
              '[-p NAME:=VALUE]... [-r __ns:=/NS]]', '', summary.strip(), '',
              'ROS arguments come after --ros-args, e.g. '
-             f'squeal {label} --ros-args --params-file config/wheel.yaml -p NAME:=VALUE',
+             f'squeal {label} --ros-args --params-file {example} -p NAME:=VALUE',
              '(same as ros2 run squeal_ros ' + label + ' --ros-args ...).', '']
     rows = [(s.name, str(s.default), s.unit, s.range_text())
             for s in SPEC_BY_NAME.values() if s.group in groups]
