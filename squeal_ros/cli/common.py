@@ -91,6 +91,11 @@ def print_summary(summary: dict, as_json: bool) -> None:
             continue
         if isinstance(value, float):
             value = f'{value:.6g}'
+        elif value is None:
+            value = 'none'
+        elif isinstance(value, dict):
+            value = ', '.join(f'{k} {v:.6g}' if isinstance(v, float) else f'{k} {v}'
+                              for k, v in value.items())
         elif isinstance(value, (list, tuple)):
             value = ', '.join(f'{x:.6g}' if isinstance(x, float) else str(x) for x in value)
         print(f'{key:>24}: {value}')
