@@ -37,7 +37,12 @@ _TOPIC_KINDS = {
     'squeal_mode': 'the spectrum node\'s detected mode (std_msgs/Int32MultiArray)',
     'squeal_frequency': 'a frequency [Hz] (the spectrum node\'s output)',
     'squeal_level': 'a level [dB] (the spectrum node\'s output)',
+    'sound_pressure': 'the sound pressure [Pa] at the receiver (blocks; its dB(A) is the '
+                      'spectrum node\'s sound_level_a)',
+    'sound_level_a': 'an A-weighted level [dB(A)] (the spectrum node\'s output)',
     'crabbing_speed': 'the crabbing speed V [m/s] (scalar input)',
+    'rolling_speed': 'the rolling speed U [m/s] (the route node\'s output)',
+    'route_state': 'the route node\'s state [t, position, curvature, U, psi, V, creepage]',
     'controller_status': 'the controller\'s status text',
     'clock': 'the simulation clock', 'diagnostics': 'diagnostics',
 }

@@ -19,26 +19,44 @@ import numpy as np
 
 from squeal_ros.io.mcap_bag import BagWriter, ScanReport, deserialize, scan_bag
 
-#: message types this package records, by topic suffix
+#: message type of every topic a node of this package publishes, by topic name (relative
+#: names, as the nodes advertise them; ``/clock`` and ``/diagnostics`` without the slash):
+#: the topics ``record`` can record.  ``test/unit/test_record_topics.py`` reads every
+#: ``create_publisher`` call in ``squeal_ros/nodes`` and fails on a topic missing here.
 TOPIC_TYPES = {
+    # wheel (nodes/wheel_outputs.py): blocks, the clock, diagnostics
     'contact_velocity': 'std_msgs/msg/Float64MultiArray',
     'friction_force': 'std_msgs/msg/Float64MultiArray',
+    'sound_pressure': 'std_msgs/msg/Float64MultiArray',
     'observer_velocity': 'std_msgs/msg/Float64MultiArray',
     'feedback_force': 'std_msgs/msg/Float64MultiArray',
+    'clock': 'rosgraph_msgs/msg/Clock',
+    'diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+    # spectrum (nodes/spectrum.py)
+    'spectrum': 'std_msgs/msg/Float64MultiArray',
     'friction_spectrum': 'std_msgs/msg/Float64MultiArray',
     'third_octave_bands': 'std_msgs/msg/Float64MultiArray',
+    'squeal_frequency': 'std_msgs/msg/Float64',
+    'squeal_level': 'std_msgs/msg/Float64',
+    'squealing': 'std_msgs/msg/Bool',
     'squeal_mode': 'std_msgs/msg/Int32MultiArray',
+    'sound_level_a': 'std_msgs/msg/Float64',
+    # controller (nodes/controller.py) and route (nodes/route.py)
     'controller_status': 'std_msgs/msg/String',
     'control_force_block': 'std_msgs/msg/Float64MultiArray',
     'control_force': 'std_msgs/msg/Float64',
     'crabbing_speed': 'std_msgs/msg/Float64',
-    'squeal_frequency': 'std_msgs/msg/Float64',
-    'squeal_level': 'std_msgs/msg/Float64',
-    'squealing': 'std_msgs/msg/Bool',
-    'spectrum': 'std_msgs/msg/Float64MultiArray',
-    'clock': 'rosgraph_msgs/msg/Clock',
-    'diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+    'rolling_speed': 'std_msgs/msg/Float64',
+    'route_state': 'std_msgs/msg/Float64MultiArray',
 }
+
+#: what ``record`` records without ``topics``: the wheel's contact velocity and friction
+#: force (what ``squeal analyze`` judges), its inputs, the spectrum node's verdict and
+#: dB(A), the clock and diagnostics.  Not ``sound_pressure``: a third block stream (as
+#: large as ``contact_velocity``) that ``squeal analyze`` does not read.
+DEFAULT_TOPICS = ['contact_velocity', 'friction_force', 'crabbing_speed', 'control_force',
+                  'control_force_block', 'squeal_frequency', 'squeal_level', 'squealing',
+                  'sound_level_a', '/clock', '/diagnostics']
 
 
 class BagRecorder(BagWriter):

@@ -29,15 +29,12 @@ from rclpy.parameter import Parameter
 from squeal_ros.io.paths import check_new_directory
 from squeal_ros.params import ParameterError
 from squeal_ros.io.mcap_bag import COMPRESSIONS, qos_dict
-from squeal_ros.io.recording import TOPIC_TYPES, BagRecorder
+from squeal_ros.io.recording import DEFAULT_TOPICS, TOPIC_TYPES, BagRecorder
 from .entry import spin_node
 from .qos import RECORD_QOS
 from .rclpy_compat import parameter_overrides
 from .ros_params import refuse_unknown_overrides
 
-DEFAULT_TOPICS = ['contact_velocity', 'friction_force', 'crabbing_speed', 'control_force',
-                  'control_force_block', 'squeal_frequency', 'squeal_level', 'squealing',
-                  '/clock', '/diagnostics']
 
 
 def offered_qos(node: Node, topic: str) -> list[dict]:
@@ -176,7 +173,8 @@ def main(args: list[str] | None = None) -> int:
     """Entry point of ``record`` / ``squeal record``; args: full argv."""
     return spin_node(RecordNode, 'record', args, extra_params=[
         ('output', 'squeal_<date>_<time>', 'a new directory (bag: metadata.yaml + .mcap)'),
-        ('topics', ', '.join(DEFAULT_TOPICS), 'a non-empty list of those topics'),
+        ('topics', ', '.join(DEFAULT_TOPICS), 'a non-empty list of: '
+         + ', '.join(sorted(TOPIC_TYPES))),
         ('compression', 'zstd', 'MCAP chunk compression: ' + ', '.join(COMPRESSIONS)),
         ('chunk_size', str(1 << 20), 'bytes per MCAP chunk (a SIGKILL loses at most one)'),
         ('split_size', '0', 'MB per .mcap file (0: one file)'),

@@ -29,12 +29,13 @@ class WheelOutputs:
 
     def __init__(self, node, model, publish_clock: bool):
         self.node = node
-        block = lambda name: node.create_publisher(Float64MultiArray, name, BLOCK_QOS)  # noqa: E731
-        self.pub_v = block('contact_velocity')
-        self.pub_f = block('friction_force')
+        # every topic name literal: test/unit/test_record_topics.py reads them
+        self.pub_v = node.create_publisher(Float64MultiArray, 'contact_velocity', BLOCK_QOS)
+        self.pub_f = node.create_publisher(Float64MultiArray, 'friction_force', BLOCK_QOS)
         self.pub_fb = None
         self.sync_feedback(model)
-        self.sound = SimpleNamespace(pub=block('sound_pressure'))
+        self.sound = SimpleNamespace(pub=node.create_publisher(Float64MultiArray,
+                                                               'sound_pressure', BLOCK_QOS))
         self.pub_obs = None
         self.ensure_observers(model)
         # one reused message per stream (nodes/blocks.py)

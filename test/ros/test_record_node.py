@@ -57,3 +57,63 @@ def test_record_node_refuses_an_unknown_compression(ros_context, tmp_path):
             rclpy.parameter.Parameter('output', value=str(tmp_path / 'x')),
             rclpy.parameter.Parameter('compression', value='gzip')])
     assert not (tmp_path / 'x').exists()
+
+
+def test_record_node_records_a_wheels_sound_pressure_and_analyze_ignores_it(
+        harness, ros_context, tmp_path, capsys):
+    import json
+
+    from squeal_ros.cli import main
+    from squeal_ros.io.recording import read_bag_blocks
+    from squeal_ros.model.iteration import Simulator
+    from squeal_ros.model.sound_replay import PressureStream
+    from squeal_ros.model.system import build_model
+
+    from helpers import ROOT, Spinner
+    from wheel_probe import DT
+    wheel, probe = harness(autostart=False, real_time_factor=5.0)
+    out = tmp_path / 'sound'
+    rec = RecordNode(context=ros_context, parameter_overrides=[
+        rclpy.parameter.Parameter('output', value=str(out)),
+        rclpy.parameter.Parameter('topics', value=['contact_velocity', 'friction_force',
+                                                   'sound_pressure'])])
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(rec)
+    spinner = Spinner(ex)
+    try:
+        probe.wait(lambda: wheel._sound.pub.get_subscription_count() >= 1
+                   and all(s.get_publisher_count() >= 1 for s in rec._subs), 10, 'discovery')
+        wheel.start()
+        probe.wait(lambda: rec.recorder.counts.get('/sound_pressure', 0) >= 50
+                   and rec.recorder.counts.get('/contact_velocity', 0) >= 50, 20, '50 blocks')
+        wheel.stop()
+    finally:
+        spinner.close()
+        rec.destroy_node()
+    assert bag_summary(out)['/sound_pressure'] >= 50
+    t, p, topic = read_bag_blocks(out, 'sound_pressure')
+    t_v, v, _, _ = read_run(out)
+    assert topic == '/sound_pressure'
+    # the recorded pressure is the replay of the wheel's own run, sample for sample
+    k = np.rint(t / DT).astype(int)
+    ref = Simulator(build_model({}))
+    ps = PressureStream()
+    ps.before(ref)
+    run = ref.advance(int(max(k[-1], np.rint(t_v[-1] / DT))) + 1)
+    p_off = ps.pressure(run)
+    scale = np.max(np.abs(p_off))
+    assert scale > 0 and len(k) >= 50 * 1667
+    np.testing.assert_allclose(p, p_off[k], rtol=0, atol=1e-9 * scale)
+    k_v = np.rint(t_v / DT).astype(int)
+    assert np.array_equal(v, run.velocity[k_v])
+    # analyze judges the contact velocity beside it; the pressure is no velocity
+    assert main(['analyze', str(out), '--params-file', f'{ROOT}/config/wheel.yaml',
+                 '--json']) == 0
+    verdict = json.loads(capsys.readouterr().out)
+    assert verdict['mode'] == [3, 1] and verdict['gaps'] == 0
+    assert verdict['frequency_hz'] == pytest.approx(6460, rel=0.005)
+    assert main(['analyze', str(out), '--topic', 'sound_pressure']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ['squeal: error: --topic sound_pressure: the sound pressure [Pa] at the '
+                   "receiver (blocks; its dB(A) is the spectrum node's sound_level_a); "
+                   'analyze judges a velocity: allowed: /contact_velocity']
