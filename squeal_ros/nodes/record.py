@@ -1,10 +1,12 @@
-"""Node ``record``: write the wheel's topics to a rosbag2 MCAP recording.
+"""Node ``record``: write topics of the package's nodes to a rosbag2 MCAP recording.
 
 ``squeal record --ros-args -p output:=run_bag`` subscribes to the topics in
-``topics`` (relative names, so ``-r __ns:=/bogie1/wheel_l`` records one wheel)
-and writes every message, still serialised, with its receipt time into a bag
-directory (``metadata.yaml`` + ``.mcap``) that ``ros2 bag info``, ``ros2 bag
-play`` and Foxglove open, and that ``squeal analyze`` reads.
+``topics`` (default :data:`~squeal_ros.io.recording.DEFAULT_TOPICS`; any topic of
+:data:`~squeal_ros.io.recording.TOPIC_TYPES`, the message type of every topic a node
+of this package publishes; relative names, so ``-r __ns:=/bogie1/wheel_l`` records one
+wheel) and writes every message, still serialised, with its receipt time into a bag
+directory (``metadata.yaml`` + ``.mcap``) that ``ros2 bag info``, ``ros2 bag play`` and
+Foxglove open, and that ``squeal analyze`` reads.
 
 Subscriptions are raw (no deserialisation), RELIABLE with a deep queue, so
 recording costs little and keeps bursts.  Storage: MCAP chunks of ``chunk_size``
