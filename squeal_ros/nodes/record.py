@@ -1,10 +1,12 @@
-"""Node ``record``: write the wheel's topics to a rosbag2 MCAP recording.
+"""Node ``record``: write topics of the package's nodes to a rosbag2 MCAP recording.
 
 ``squeal record --ros-args -p output:=run_bag`` subscribes to the topics in
-``topics`` (relative names, so ``-r __ns:=/bogie1/wheel_l`` records one wheel)
-and writes every message, still serialised, with its receipt time into a bag
-directory (``metadata.yaml`` + ``.mcap``) that ``ros2 bag info``, ``ros2 bag
-play`` and Foxglove open, and that ``squeal analyze`` reads.
+``topics`` (default :data:`~squeal_ros.io.recording.DEFAULT_TOPICS`; any topic of
+:data:`~squeal_ros.io.recording.TOPIC_TYPES`, the message type of every topic a node
+of this package publishes; relative names, so ``-r __ns:=/bogie1/wheel_l`` records one
+wheel) and writes every message, still serialised, with its receipt time into a bag
+directory (``metadata.yaml`` + ``.mcap``) that ``ros2 bag info``, ``ros2 bag play`` and
+Foxglove open, and that ``squeal analyze`` reads.
 
 Subscriptions are raw (no deserialisation), RELIABLE with a deep queue, so
 recording costs little and keeps bursts.  Storage: MCAP chunks of ``chunk_size``
@@ -29,15 +31,12 @@ from rclpy.parameter import Parameter
 from squeal_ros.io.paths import check_new_directory
 from squeal_ros.params import ParameterError
 from squeal_ros.io.mcap_bag import COMPRESSIONS, qos_dict
-from squeal_ros.io.recording import TOPIC_TYPES, BagRecorder
+from squeal_ros.io.recording import DEFAULT_TOPICS, TOPIC_TYPES, BagRecorder
 from .entry import spin_node
 from .qos import RECORD_QOS
 from .rclpy_compat import parameter_overrides
 from .ros_params import refuse_unknown_overrides
 
-DEFAULT_TOPICS = ['contact_velocity', 'friction_force', 'crabbing_speed', 'control_force',
-                  'control_force_block', 'squeal_frequency', 'squeal_level', 'squealing',
-                  '/clock', '/diagnostics']
 
 
 def offered_qos(node: Node, topic: str) -> list[dict]:
@@ -176,7 +175,8 @@ def main(args: list[str] | None = None) -> int:
     """Entry point of ``record`` / ``squeal record``; args: full argv."""
     return spin_node(RecordNode, 'record', args, extra_params=[
         ('output', 'squeal_<date>_<time>', 'a new directory (bag: metadata.yaml + .mcap)'),
-        ('topics', ', '.join(DEFAULT_TOPICS), 'a non-empty list of those topics'),
+        ('topics', ', '.join(DEFAULT_TOPICS), 'a non-empty list of: '
+         + ', '.join(sorted(TOPIC_TYPES))),
         ('compression', 'zstd', 'MCAP chunk compression: ' + ', '.join(COMPRESSIONS)),
         ('chunk_size', str(1 << 20), 'bytes per MCAP chunk (a SIGKILL loses at most one)'),
         ('split_size', '0', 'MB per .mcap file (0: one file)'),
