@@ -27,6 +27,7 @@ import os
 import sys
 from collections.abc import Sequence
 
+from .arguments import allow_negative_values, unknown_reason
 from .nodes import NODE_COMMANDS, run_node
 
 #: command -> module of this package (``add_parser``, ``run``); the node commands share one
@@ -42,13 +43,18 @@ def _module(name: str):
     return importlib.import_module(f'{__name__}.{COMMANDS[name]}')
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(commands: dict | None = None) -> argparse.ArgumentParser:
+    """The ``squeal`` parser; ``commands`` (if given) receives command -> its parser."""
     parser = argparse.ArgumentParser(
         prog='squeal', description='Curve squeal of a railway wheel (Heckl & Abrahams 2000): '
         'disc modes, stability, simulation, analysis, and the ROS 2 nodes.')
     sub = parser.add_subparsers(dest='command', required=True)
     for module in dict.fromkeys(COMMANDS.values()):
         importlib.import_module(f'{__name__}.{module}').add_parser(sub)
+    for command_parser in sub.choices.values():
+        allow_negative_values(command_parser)
+    if commands is not None:
+        commands.update(sub.choices)
     return parser
 
 
@@ -60,8 +66,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     from squeal_ros.params import ParameterError
     command = argv[0] if argv else 'squeal'
     try:
-        args = _parser().parse_args(argv)
+        parsers: dict[str, argparse.ArgumentParser] = {}
+        args, extra = _parser(parsers).parse_known_args(argv)
         command = args.command
+        if extra:
+            print(f'squeal: error: {unknown_reason(command, parsers, extra)}', file=sys.stderr)
+            return 2
         code = _module(command).run(args)
         sys.stdout.flush()          # a closed pipe shows here, not at interpreter exit
         return code

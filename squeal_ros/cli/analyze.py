@@ -12,9 +12,10 @@ def add_parser(subparsers) -> None:
     """The ``analyze`` subcommand and its options."""
     p = subparsers.add_parser('analyze', help='squeal verdict of a run file or an MCAP recording')
     p.add_argument('path', help='run.h5 from simulate --out (or an older run.npz), or a '
-                   'rosbag2 MCAP recording')
+                   'rosbag2 MCAP recording (its directory or an .mcap file)')
     p.add_argument('--topic', default=None,
-                   help='velocity topic in a recording (default: the first contact_velocity)')
+                   help='velocity topic of a recording (default: the first contact_velocity); '
+                   'a run file holds one velocity and takes no --topic')
     p.add_argument('--params-file', action='append', default=[], metavar='F',
                    help='params file(s) of the run, for the modal set of a recording')
     p.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE')
@@ -43,6 +44,33 @@ _TOPIC_KINDS = {
 }
 
 
+#: what ``analyze`` reads, for the refusal of anything else
+ALLOWED_INPUTS = ('a run file (.h5 or .hdf5 from squeal simulate --out, or an older .npz) '
+                  'or a rosbag2 MCAP recording (its directory or an .mcap file in it)')
+
+
+def input_kind(path: Path) -> str:
+    """'run' (HDF5 run file), 'npz' or 'bag' (a directory or an .mcap file); anything
+    else, and a path that does not exist, is refused in one line."""
+    if not path.exists():
+        raise ValueError(f'{path}: no such file or directory; allowed: {ALLOWED_INPUTS}')
+    suffix = path.suffix.lower()
+    if path.is_file() and suffix in RUN_SUFFIXES:
+        return 'run'
+    if path.is_file() and suffix == '.npz':
+        return 'npz'
+    if path.is_dir() or suffix == '.mcap':
+        return 'bag'
+    raise ValueError(f'{path}: not a run file or recording; allowed: {ALLOWED_INPUTS}')
+
+
+def check_run_file_topic(path: Path, topic: str) -> None:
+    """Refuse ``--topic`` for a run file: it holds one velocity stream, not topics."""
+    raise ValueError(f'--topic {topic}: {path.name} is a run file, which holds one contact '
+                     'velocity and no topics; allowed for run files: no --topic (it picks '
+                     'the velocity topic of a recording: a bag directory or an .mcap file)')
+
+
 def check_topic(path, topic: str) -> None:
     """Refuse a topic of a recording that is no velocity stream, saying what it is."""
     name = topic.rstrip('/').rsplit('/', 1)[-1]
@@ -69,15 +97,18 @@ def run(args) -> int:
     from squeal_ros.analysis.verdict import silence
     from squeal_ros.io.progress import Progress
     p = Path(args.path)
+    kind = input_kind(p)
+    if args.topic is not None and kind != 'bag':
+        check_run_file_topic(p, args.topic)
     progress = Progress(f'reading {p.name}', log=getattr(args, 'progress', False))
-    if p.suffix.lower() in RUN_SUFFIXES:
+    if kind == 'run':
         try:
             summary = analyze_run_file(p, modes=None, progress=progress)
         finally:
             progress.close()
         print_summary(silence(summary), args.json)
         return 0
-    if args.topic:
+    if args.topic is not None:
         check_topic(p, args.topic)
     from squeal_ros.analysis.stream import run_status
     from squeal_ros.analysis.verdict import analyze_run
@@ -97,7 +128,7 @@ def run(args) -> int:
     summary['analysed_s'] = [float(t[0]), float(t[-1])] if len(t) else None
     summary['dominant_frequency_hz'] = summary.get('frequency_hz')
     divergences = 0
-    if p.suffix.lower() == '.npz':
+    if kind == 'npz':
         import numpy as np
         with np.load(p) as data:
             if 'divergences' in data:

@@ -113,7 +113,7 @@ def read_run(path: str | os.PathLike, topic: str | None = None, progress=None):
     p = Path(path)
     if not p.exists():
         raise ValueError(f'{p}: no such file or directory')
-    if p.suffix == '.npz':
+    if p.suffix.lower() == '.npz':
         with np.load(p) as data:
             missing = [k for k in ('t', 'velocity') if k not in data]
             if missing:

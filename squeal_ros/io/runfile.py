@@ -185,6 +185,8 @@ class RunFile:
     def __init__(self, path: str | os.PathLike):
         h5py = _h5py()
         self.path = Path(path)
+        if not self.path.exists():
+            raise ValueError(f'{self.path}: no such file or directory')
         try:
             self._f = h5py.File(self.path, 'r')
         except OSError as err:

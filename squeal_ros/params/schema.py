@@ -13,6 +13,7 @@ Symbols follow Heckl & Abrahams (2000): a, b, d, E, ρ, ν (Section 5.1), η_mn
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any
 from collections.abc import Sequence
@@ -52,6 +53,9 @@ class Spec:
     choices : allowed strings for ``string`` parameters.
     read_only : a change while a node runs makes no sense (nodes refuse it).
     group : 'model' (core), 'wheel', 'spectrum', 'controller' - who reads it.
+    one_for_all : an array whose one value applies to every entry (the description says
+        so): a scalar ``0.01`` is read as ``[0.01]``; other arrays refuse a scalar and
+        say how to write it as a list.
     """
 
     name: str
@@ -66,6 +70,7 @@ class Spec:
     choices: tuple[str, ...] = ()
     read_only: bool = False
     group: str = 'model'
+    one_for_all: bool = False
 
     def range_text(self) -> str:
         """Human-readable allowed range, e.g. ``(0, inf) m``."""
@@ -97,9 +102,11 @@ class Spec:
         try:
             out = self._convert(value)
         except (TypeError, ValueError):
+            hint = f'; write it as [{value!r}]' if self.kind in (INT_ARRAY, DOUBLE_ARRAY) \
+                and _is_number(value) else ''
             raise ParameterError(
                 self.name, f'{value!r} is not a {self.kind.replace("_", " ")}; '
-                f'allowed: {self.range_text()}') from None
+                f'allowed: {self.range_text()}{hint}') from None
         for x in (out if isinstance(out, list) else [out]):
             self._check_scalar(x)
         return out
@@ -117,10 +124,12 @@ class Spec:
             if not isinstance(value, str):
                 raise TypeError
             return value
+        conv = _to_int if self.kind == INT_ARRAY else _to_float
+        if self.one_for_all and _is_number(value):
+            return [conv(value)]
         if isinstance(value, (str, bytes)) or not isinstance(value, Sequence) \
                 and not hasattr(value, '__iter__'):
             raise TypeError
-        conv = _to_int if self.kind == INT_ARRAY else _to_float
         return [conv(x) for x in value]
 
     def _check_scalar(self, x: Any) -> None:
@@ -146,6 +155,11 @@ class Spec:
 
 def _fmt(x: float) -> str:
     return f'{x:g}'
+
+
+def _is_number(value: Any) -> bool:
+    """An int or float (numpy's too), not a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
 def _to_int(value: Any) -> int:
@@ -197,7 +211,7 @@ SPECS: tuple[Spec, ...] = (
          'Nodal-circle number n (1 = fundamental) of each mode.', low=1, high=20),
     Spec('modes.loss_factor', DOUBLE_ARRAY, [0.07, 0.07, 0.07, 0.004, 0.02], '',
          'Modal loss factor eta_mn of each mode, psi_mn = 2 pi f_mn (1 - i eta_mn); one value '
-         'applies to all modes.', low=0.0, high=1.0, high_open=True),
+         'applies to all modes.', low=0.0, high=1.0, high_open=True, one_for_all=True),
     Spec('modes.normalisation', STRING, 'paper', '',
          "Scale of g_mn for modes.source 'disc': 'paper' = Table 1's scale (point-force residue "
          "times a^2, see docs/model.md); 'point_mobility' = physical point-force residue in "

@@ -26,6 +26,20 @@ def test_start_line_of_an_overdamped_model_does_not_stop_the_wheel(ros_context):
 
 
 
+def test_a_scalar_loss_factor_reaches_the_wheel_as_a_one_element_list(ros_context):
+    """``--ros-args -p modes.loss_factor:=0.01`` (rcl reads a double) is the declared
+    double array [0.01], one eta for every mode, as in the CLI."""
+    node = WheelNode(autostart=False, context=ros_context,
+                     cli_args=['--ros-args', '-p', 'modes.loss_factor:=0.01'])
+    try:
+        p = node.get_parameter('modes.loss_factor')
+        assert p.type_ == Parameter.Type.DOUBLE_ARRAY and list(p.value) == [0.01]
+        eta = node.model.modes.loss_factor
+        assert len(eta) == len(SPEC_BY_NAME['modes.m'].default) and all(eta == 0.01)
+    finally:
+        node.destroy_node()
+
+
 def test_params_yaml_is_a_complete_loadable_template(capsys, tmp_path, ros_context):
     assert cli_main(['params', '--yaml']) == 0
     text = capsys.readouterr().out
