@@ -303,7 +303,8 @@ def scan_bag(path: str | os.PathLike, topic_filter: Callable[[str], bool] | None
     report = report if report is not None else ScanReport()
     files = bag_files(path)
     if not files:
-        raise ValueError(f'{path}: no .mcap file')
+        raise ValueError(f'{path}: no .mcap file; allowed: a rosbag2 bag directory (its '
+                         'metadata.yaml and .mcap files) or an .mcap file')
     for f in files:
         channels: dict[int, tuple[str, str]] = {}
         schemas: dict[int, str] = {}

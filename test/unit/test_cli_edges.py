@@ -72,6 +72,14 @@ def test_analyze_of_a_file_it_does_not_read_says_what_it_reads(capsys, tmp_path,
     assert one_line(err) == f'squeal: error: {path}: not a run file or recording; {ALLOWED}'
 
 
+def test_analyze_of_a_directory_without_a_recording_says_what_it_reads(capsys, tmp_path):
+    code, out, err = run_cli(capsys, 'analyze', str(tmp_path))
+    assert code == 2 and out == ''
+    assert one_line(err) == (f'squeal: error: {tmp_path}: no .mcap file; allowed: a rosbag2 '
+                             'bag directory (its metadata.yaml and .mcap files) or an .mcap '
+                             'file')
+
+
 # ----------------------------------------------------- 3. a scalar for an array parameter
 def test_one_loss_factor_for_all_modes_is_read_as_a_one_element_list(capsys, tmp_path):
     from squeal_ros.model import build_model
@@ -160,3 +168,4 @@ def test_an_unknown_option_names_the_subcommand_and_its_help(capsys, args, want)
     code, out, err = run_cli(capsys, *args)
     assert code == 2 and out == ''
     assert one_line(err) == f'squeal: error: {want}'
+
