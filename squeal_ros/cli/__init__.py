@@ -27,7 +27,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from .arguments import allow_negative_values, unknown_reason
+from .arguments import join_negative_values, unknown_reason
 from .nodes import NODE_COMMANDS, run_node
 
 #: command -> module of this package (``add_parser``, ``run``); the node commands share one
@@ -51,8 +51,6 @@ def _parser(commands: dict | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest='command', required=True)
     for module in dict.fromkeys(COMMANDS.values()):
         importlib.import_module(f'{__name__}.{module}').add_parser(sub)
-    for command_parser in sub.choices.values():
-        allow_negative_values(command_parser)
     if commands is not None:
         commands.update(sub.choices)
     return parser
@@ -67,7 +65,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = argv[0] if argv else 'squeal'
     try:
         parsers: dict[str, argparse.ArgumentParser] = {}
-        args, extra = _parser(parsers).parse_known_args(argv)
+        args, extra = _parser(parsers).parse_known_args(join_negative_values(argv))
         command = args.command
         if extra:
             print(f'squeal: error: {unknown_reason(command, parsers, extra)}', file=sys.stderr)

@@ -13,14 +13,22 @@ from squeal_ros.params.names import closest_name
 NEGATIVE_VALUE = re.compile(r'^-(\.?\d|inf$)')
 
 
-def allow_negative_values(parser: argparse.ArgumentParser) -> None:
-    """Let ``parser`` read ``-25m`` as the value of the option before it.
+def join_negative_values(argv: list[str]) -> list[str]:
+    """``argv`` with ``--option -25m`` written as ``--option=-25m``.
 
-    A value that starts with '-' reaches the command's own check ("must be > 0") instead
-    of argparse's "expected one argument".  None of squeal's options looks like a
-    negative number, so none is hidden by this.
+    argparse takes a word that starts with '-' for an option unless it is a plain negative
+    number, so ``--radius -25m`` would end in "expected one argument"; joined, the value
+    reaches the command's own check ("must be > 0").  No option of squeal looks like a
+    negative value, and none of its flags is followed by a value.
     """
-    parser._negative_number_matcher = NEGATIVE_VALUE   # argparse's hook for exactly this
+    out: list[str] = []
+    for word in argv:
+        if out and NEGATIVE_VALUE.match(word) and out[-1].startswith('--') \
+                and '=' not in out[-1]:
+            out[-1] = f'{out[-1]}={word}'
+        else:
+            out.append(word)
+    return out
 
 
 def _options(parser: argparse.ArgumentParser) -> list[str]:
