@@ -53,9 +53,6 @@ class Spec:
     choices : allowed strings for ``string`` parameters.
     read_only : a change while a node runs makes no sense (nodes refuse it).
     group : 'model' (core), 'wheel', 'spectrum', 'controller' - who reads it.
-    one_for_all : an array whose one value applies to every entry (the description says
-        so): a scalar ``0.01`` is read as ``[0.01]``; other arrays refuse a scalar and
-        say how to write it as a list.
     """
 
     name: str
@@ -70,7 +67,6 @@ class Spec:
     choices: tuple[str, ...] = ()
     read_only: bool = False
     group: str = 'model'
-    one_for_all: bool = False
 
     def range_text(self) -> str:
         """Human-readable allowed range, e.g. ``(0, inf) m``."""
@@ -102,11 +98,9 @@ class Spec:
         try:
             out = self._convert(value)
         except (TypeError, ValueError):
-            hint = f'; write it as [{value!r}]' if self.kind in (INT_ARRAY, DOUBLE_ARRAY) \
-                and _is_number(value) else ''
             raise ParameterError(
                 self.name, f'{value!r} is not a {self.kind.replace("_", " ")}; '
-                f'allowed: {self.range_text()}{hint}') from None
+                f'allowed: {self.range_text()}') from None
         for x in (out if isinstance(out, list) else [out]):
             self._check_scalar(x)
         return out
@@ -125,8 +119,8 @@ class Spec:
                 raise TypeError
             return value
         conv = _to_int if self.kind == INT_ARRAY else _to_float
-        if self.one_for_all and _is_number(value):
-            return [conv(value)]
+        if _is_number(value):       # one number: a one-element list, as the nodes read it
+            return [conv(value)]    # (nodes/ros_params.py conform)
         if isinstance(value, (str, bytes)) or not isinstance(value, Sequence) \
                 and not hasattr(value, '__iter__'):
             raise TypeError
@@ -212,8 +206,7 @@ SPECS: tuple[Spec, ...] = (
     Spec('modes.loss_factor', DOUBLE_ARRAY, [0.07, 0.07, 0.07, 0.004, 0.02], '',
          "Modal loss factor eta_mn of each mode (the paper's name), psi_mn = 2 pi f_mn "
          '(1 - i eta_mn): eta_mn is the damping ratio, half the loss factor of structural '
-         'dynamics; one value applies to all modes.', low=0.0, high=1.0, high_open=True,
-         one_for_all=True),
+         'dynamics; one value applies to all modes.', low=0.0, high=1.0, high_open=True),
     Spec('modes.normalisation', STRING, 'paper', '',
          "Scale of g_mn for modes.source 'disc': 'paper' = Table 1's scale (point-force residue "
          "times a^2, see docs/model.md); 'point_mobility' = physical point-force residue in "

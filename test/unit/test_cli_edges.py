@@ -105,28 +105,29 @@ def test_one_loss_factor_for_all_modes_is_read_as_a_one_element_list(capsys, tmp
                                            'range; allowed: list of values in [0, 1)')
 
 
-def test_a_scalar_becomes_a_list_by_the_schema_not_by_the_name():
-    """Only arrays whose one value applies to all (``one_for_all``, said in the
-    description) take a scalar; every other array says how to write it as a list."""
+def test_a_single_number_for_any_array_is_what_the_nodes_read_a_one_element_list():
+    """The CLI's schema check and the nodes' conversion (nodes/ros_params.py) agree on
+    every array parameter: one number is a one-element list."""
+    from rclpy.parameter import Parameter
+
+    from squeal_ros.nodes.ros_params import conform
     arrays = [s for s in SPEC_BY_NAME.values() if s.kind in (INT_ARRAY, DOUBLE_ARRAY)]
-    assert any(s.one_for_all for s in arrays) and not all(s.one_for_all for s in arrays)
+    assert len(arrays) >= 5
     for spec in arrays:
         x = 1 if spec.kind == INT_ARRAY else 0.01       # in every array's range
-        assert spec.one_for_all == ('one value applies to all' in spec.description), spec.name
-        if spec.one_for_all:
-            assert spec.coerce(x) == [x], spec.name
-        else:
-            with pytest.raises(ParameterError) as err:
-                spec.coerce(x)
-            assert str(err.value).endswith(f'; write it as [{x!r}]'), spec.name
-        assert spec.coerce([x]) == [x]
+        assert spec.coerce(x) == [x] == spec.coerce([x]), spec.name
+        assert conform(spec, Parameter(spec.name, value=x)).value == [x], spec.name
+    with pytest.raises(ParameterError, match='1.5 is not a int array'):
+        SPEC_BY_NAME['modes.m'].coerce(1.5)
 
 
-def test_a_scalar_for_another_array_is_refused_with_how_to_write_it(capsys):
-    code, _, err = run_cli(capsys, 'stability', '-p', 'observers.radius:=0.03')
-    assert code == 2 and one_line(err) == (
-        'squeal: error: observers.radius: 0.03 is not a double array; allowed: list of '
-        'values in [0, inf) m; write it as [0.03]')
+def test_a_single_observer_radius_is_one_observer(capsys):
+    code, out, _ = run_cli(capsys, 'stability', '-p', 'observers.radius:=0.03',
+                           '-p', 'observers.angle:=1.0', '--json')
+    assert code == 0
+    code, same, _ = run_cli(capsys, 'stability', '-p', 'observers.radius:=[0.03]',
+                            '-p', 'observers.angle:=[1.0]', '--json')
+    assert code == 0 and json.loads(out) == json.loads(same)
 
 
 # --------------------------------------------------------- 4. negative values with units
