@@ -98,8 +98,10 @@ class Spec:
         try:
             out = self._convert(value)
         except (TypeError, ValueError):
+            kind = self.kind.replace('_', ' ')
+            article = 'an' if kind[0] in 'aeiou' else 'a'
             raise ParameterError(
-                self.name, f'{value!r} is not a {self.kind.replace("_", " ")}; '
+                self.name, f'{value!r} is not {article} {kind}; '
                 f'allowed: {self.range_text()}') from None
         for x in (out if isinstance(out, list) else [out]):
             self._check_scalar(x)

@@ -117,7 +117,7 @@ def test_a_single_number_for_any_array_is_what_the_nodes_read_a_one_element_list
         x = 1 if spec.kind == INT_ARRAY else 0.01       # in every array's range
         assert spec.coerce(x) == [x] == spec.coerce([x]), spec.name
         assert conform(spec, Parameter(spec.name, value=x)).value == [x], spec.name
-    with pytest.raises(ParameterError, match='1.5 is not a int array'):
+    with pytest.raises(ParameterError, match='1.5 is not an int array'):
         SPEC_BY_NAME['modes.m'].coerce(1.5)
 
 
