@@ -69,7 +69,7 @@ def input_kind(path: Path) -> str:
     raise ValueError(f'{path}: not a run file or recording; allowed: {ALLOWED_INPUTS}')
 
 
-def check_run_file_topic(path: Path, topic: str) -> None:
+def refuse_run_file_topic(path: Path, topic: str) -> None:
     """Refuse ``--topic`` for a run file: it holds one velocity stream, not topics."""
     raise ValueError(f'--topic {topic}: {path.name} is a run file, which holds one contact '
                      'velocity and no topics; allowed for run files: no --topic (it picks '
@@ -104,7 +104,7 @@ def run(args) -> int:
     p = Path(args.path)
     kind = input_kind(p)
     if args.topic is not None and kind != 'bag':
-        check_run_file_topic(p, args.topic)
+        refuse_run_file_topic(p, args.topic)
     progress = Progress(f'reading {p.name}', log=getattr(args, 'progress', False))
     if kind == 'run':
         try:
