@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 
 def add_parser(subparsers) -> None:
@@ -62,7 +63,10 @@ def run(args) -> int:
     rows = _rows(wm)
     if args.plot:
         from squeal_ros.io.wheel_plot import plot_wheel_modes
-        plot_wheel_modes(wm, args.plot, title=args.wheel)
+        drawn = plot_wheel_modes(wm, args.plot, title=args.wheel)
+        if drawn < len(wm.modes):
+            print(f'squeal: note: {args.plot} draws the lowest {drawn} of the {len(wm.modes)} '
+                  'modes (one figure holds no more)', file=sys.stderr)
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0

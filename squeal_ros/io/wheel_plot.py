@@ -4,12 +4,16 @@ from __future__ import annotations
 import numpy as np
 
 _COMPONENT = {'radial': 0, 'circumferential': 1, 'torsional': 1, 'axial': 2}
+#: panels of one figure at most (4 rows of 6)
+MAX_PLOT_MODES = 24
 
 
-def plot_wheel_modes(wm, path: str, *, title: str = '', max_modes: int = 24) -> None:
-    """One panel per mode (lowest ``max_modes`` by frequency): the undeformed outline in
-    grey, the section displaced by (U_r, U_z) and coloured by the dominant component
-    (U_θ for circumferential and torsional modes, which move out of the section plane)."""
+def plot_wheel_modes(wm, path: str, *, title: str = '', max_modes: int | None = None) -> int:
+    """One panel per mode (lowest ``max_modes`` by frequency, default
+    :data:`MAX_PLOT_MODES`): the undeformed outline in grey, the section displaced by
+    (U_r, U_z) and coloured by the dominant component (U_θ for circumferential and
+    torsional modes, which move out of the section plane).  Returns the number drawn."""
+    max_modes = MAX_PLOT_MODES if max_modes is None else max_modes
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.tri import Triangulation
@@ -49,3 +53,4 @@ def plot_wheel_modes(wm, path: str, *, title: str = '', max_modes: int = 24) -> 
     fig.suptitle(f'{title}: deformed cross-sections (colour: dominant component)',
                  fontsize=9)
     fig.savefig(path, dpi=110)
+    return len(modes)

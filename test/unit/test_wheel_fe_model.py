@@ -162,6 +162,18 @@ def test_wheel_modes_cli_json_and_plot(wheel_file, tmp_path, capsys):
     assert main(['wheel-modes', 'no/such/wheel.yaml']) == 2
 
 
+def test_wheel_modes_plot_says_when_it_draws_only_the_lowest_modes(wheel_file, tmp_path,
+                                                                   capsys, monkeypatch):
+    import squeal_ros.io.wheel_plot as wheel_plot
+    monkeypatch.setattr(wheel_plot, 'MAX_PLOT_MODES', 2)
+    png = tmp_path / 'modes.png'
+    assert main(['wheel-modes', wheel_file, '--m-max', '2', '--f-max', '100',
+                 '--plot', str(png)]) == 0
+    err = capsys.readouterr().err
+    assert err == f'squeal: note: {png} draws the lowest 2 of the 3 modes (one figure holds ' \
+        'no more)\n'
+
+
 def test_stability_and_critical_values_on_fe(wheel_file):
     """(2,1) grows; its critical η (neutral growth) is that of the Bessel disc within 1 %."""
     from squeal_ros.model.margins import margins
