@@ -76,6 +76,34 @@ def decay_ratio(params, duration: float = 0.5) -> float:
     return float(np.sqrt(np.mean(v[-n:] ** 2)) / np.sqrt(np.mean(v[2 * n:3 * n] ** 2)))
 
 
+#: one case of each friction law on the default disc (overrides of the defaults)
+LAWS = {
+    'linear': {'friction.law': 'linear'},
+    'stick_slip': {},
+    'coulomb': {'friction.law': 'coulomb', 'friction.regularisation_speed': 5e-6},
+    'bowed_string': {'friction.law': 'bowed_string', 'friction.normal_load': 2.0,
+                     'friction.reference_speed': 1e-5},
+    'creep_curve': {'friction.law': 'creep_curve', 'friction.normal_load': 10.0,
+                    'friction.rolling_speed': 0.01, 'friction.saturation_creepage': 1e-3,
+                    'friction.falling_creepage': 5e-3, 'friction.mu_static': 0.3,
+                    'friction.mu_dynamic': 0.2},
+}
+
+
+def measured_params(vehicle, measure: dict, radius: float, speed: float) -> dict:
+    """``vehicle``'s parameters at ``radius`` [m] and ``speed`` [m/s] with one measure of
+    ``squeal assess`` (an entry of its ``measures``) applied as the command checked it."""
+    from squeal_ros.studies.assess import with_loss_factor
+    kind, applied = measure['measure'], measure['applied']
+    if kind == 'radius':
+        return vehicle.at(applied, speed)
+    if kind == 'speed':
+        return vehicle.at(radius, applied)
+    if kind == 'friction_set':
+        return vehicle.at(radius, speed, **vehicle.with_friction(measure['value'][0]))
+    return with_loss_factor(vehicle.at(radius, speed), applied)
+
+
 def run_cli(capsys, *args):
     """``squeal <args>`` in this process: (exit status, stdout, stderr)."""
     code = squeal_main(list(args))

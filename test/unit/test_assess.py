@@ -12,7 +12,7 @@ from squeal_ros.params import ParameterError
 from squeal_ros.params.vehicle import load_vehicle, vehicle_params
 from squeal_ros.studies.assess import speed_measure
 
-from helpers import ROOT, decay_ratio
+from helpers import ROOT, decay_ratio, measured_params
 
 TRAM = os.path.join(ROOT, 'config', 'vehicles', 'tram_table.yaml')
 U15 = 15 / 3.6
@@ -70,16 +70,10 @@ def test_each_measure_applied_is_quiet(tight):
         assert m['check']['quiet'] is True
         if m['measure'] == 'radius':
             assert 25.0 < m['value'] < m['applied'] <= 2000.0
-            params = vehicle.at(m['applied'], U15)
         elif m['measure'] == 'speed':
             lo, hi = m['value'][0]
             assert lo <= m['applied'] <= hi
-            params = vehicle.at(25.0, m['applied'])
-        elif m['measure'] == 'friction_set':
-            params = vehicle.at(25.0, U15, **vehicle.with_friction(m['value'][0]))
-        else:
-            params = {**vehicle.at(25.0, U15), 'modes.loss_factor': [m['applied']]}
-        assert decay_ratio(params) < 0.5, m['measure']
+        assert decay_ratio(measured_params(vehicle, m, 25.0, U15)) < 0.5, m['measure']
 
 
 def test_a_measure_that_does_not_exist_is_none(capsys):

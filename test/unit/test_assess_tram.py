@@ -17,7 +17,7 @@ from squeal_ros.params import ParameterError
 from squeal_ros.params.vehicle import load_vehicle
 from squeal_ros.studies.assess import speed_measure, with_loss_factor
 
-from helpers import ROOT, decay_ratio
+from helpers import ROOT, decay_ratio, measured_params
 
 TRAM = os.path.join(ROOT, 'config', 'vehicles', 'tram_example.yaml')
 U15 = 15 / 3.6
@@ -118,16 +118,10 @@ def test_each_measure_applied_is_quiet(tight, vehicle):
         assert m['check']['quiet'] is True
         if m['measure'] == 'radius':
             assert 25.0 < m['value'] < m['applied'] <= 2000.0
-            params = vehicle.at(m['applied'], U15)
         elif m['measure'] == 'speed':
             lo, hi = max(m['value'], key=lambda iv: iv[1] - iv[0])
             assert lo <= m['applied'] <= hi
-            params = vehicle.at(25.0, m['applied'])
-        elif m['measure'] == 'friction_set':
-            params = vehicle.at(25.0, U15, **vehicle.with_friction(m['value'][0]))
-        else:
-            params = with_loss_factor(vehicle.at(25.0, U15), m['applied'])
-        assert decay_ratio(params) < 0.5, m['measure']
+        assert decay_ratio(measured_params(vehicle, m, 25.0, U15)) < 0.5, m['measure']
 
 
 def test_a_measure_reported_none_squeals_across_its_range(tight, vehicle):

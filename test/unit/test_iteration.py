@@ -6,17 +6,7 @@ from squeal_ros.model.iteration import Simulator, simulate
 from squeal_ros.model.system import build_model
 from squeal_ros.params import ParameterError
 
-LAWS = {
-    'linear': {'friction.law': 'linear'},
-    'stick_slip': {},
-    'coulomb': {'friction.law': 'coulomb', 'friction.regularisation_speed': 5e-6},
-    'bowed_string': {'friction.law': 'bowed_string', 'friction.normal_load': 2.0,
-                     'friction.reference_speed': 1e-5},
-    'creep_curve': {'friction.law': 'creep_curve', 'friction.normal_load': 10.0,
-                    'friction.rolling_speed': 0.01, 'friction.saturation_creepage': 1e-3,
-                    'friction.falling_creepage': 5e-3, 'friction.mu_static': 0.3,
-                    'friction.mu_dynamic': 0.2},
-}
+from helpers import LAWS
 
 
 def _inputs(n, seed=1):

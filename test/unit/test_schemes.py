@@ -22,6 +22,7 @@ from squeal_ros.model.system import build_model
 from squeal_ros.params import ParameterError
 from squeal_ros.params.paramfile import resolve
 
+import helpers
 from helpers import ROOT
 
 CONFIG = pathlib.Path(ROOT) / 'config'
@@ -33,18 +34,7 @@ ONE_MODE = {'modes.source': 'table', 'modes.m': [2], 'modes.n': [1],
             'modes.loss_factor': [0.007], 'friction.law': 'linear',
             'friction.f0': 1.06929, 'friction.gamma': 15000.0, 'velocity_limit': 1e6}
 
-LAWS = {
-    'linear': {'friction.law': 'linear'},
-    'stick_slip': {},
-    'stick_slip_printed': {'friction.delta_v': 10e-6},
-    'coulomb': {'friction.law': 'coulomb', 'friction.regularisation_speed': 5e-6},
-    'bowed_string': {'friction.law': 'bowed_string', 'friction.normal_load': 2.0,
-                     'friction.reference_speed': 1e-5},
-    'creep_curve': {'friction.law': 'creep_curve', 'friction.normal_load': 10.0,
-                    'friction.rolling_speed': 0.01, 'friction.saturation_creepage': 1e-3,
-                    'friction.falling_creepage': 5e-3, 'friction.mu_static': 0.3,
-                    'friction.mu_dynamic': 0.2},
-}
+LAWS = {**helpers.LAWS, 'stick_slip_printed': {'friction.delta_v': 10e-6}}
 
 
 def _case(name, **extra):
